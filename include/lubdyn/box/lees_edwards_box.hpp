@@ -1,0 +1,113 @@
+/// \file
+/// \brief The sheared periodic box: the one place that owns wrapping, minimum image and the
+/// affine velocity difference across Lees–Edwards boundaries.
+#pragma once
+
+#include <lubdyn/core/error.hpp>
+#include <lubdyn/core/types.hpp>
+
+#include <cmath>
+
+namespace lubdyn {
+
+/// \brief Periodic box under simple shear u∞ = γ̇ y e_x with Lees–Edwards boundaries.
+///
+/// Axes: x flow, y gradient, z vorticity. Lengths in units of a (smallest radius); the shear
+/// rate is the unit of inverse time, so velocities are in units of aγ̇. The box spans
+/// [0, L) in each periodic direction. An image one box above (y + L_y) is shifted by the
+/// offset γ L_y (kept modulo L_x) in x and moves faster by γ̇ L_y. The affine flow is
+/// u∞ = (y − L_y/2) e_x, zero at the box centre. For `D == 2` the box is the x–y plane of a
+/// monolayer: L_z is 0 and z is neither wrapped nor periodic.
+template <int D>
+    requires SpatialDimension<D>
+class LeesEdwardsBox {
+public:
+    /// \param lengths L_x, L_y and (3D) L_z, each finite and > 0; L_z is ignored in 2D.
+    /// \param strain accumulated shear strain γ; sets the image offset.
+    explicit LeesEdwardsBox(const Vec3& lengths, double strain = 0.0) : lengths_(lengths) {
+        require_positive("box Lx", lengths.x());
+        require_positive("box Ly", lengths.y());
+        if constexpr (D == 3) {
+            require_positive("box Lz", lengths.z());
+        } else {
+            lengths_.z() = 0.0;
+        }
+        set_strain(strain);
+    }
+
+    /// \brief Box lengths (L_z = 0 in 2D).
+    const Vec3& lengths() const { return lengths_; }
+    /// \brief Volume, or area of the monolayer in 2D (units a³ or a²).
+    double volume() const {
+        return D == 3 ? lengths_.x() * lengths_.y() * lengths_.z() : lengths_.x() * lengths_.y();
+    }
+    /// \brief Accumulated strain γ.
+    double strain() const { return strain_; }
+    /// \brief x-shift of the image above the box, γ L_y modulo L_x, in [0, L_x).
+    double offset() const { return offset_; }
+
+    /// \brief Sets the strain and recomputes the offset from it.
+    void set_strain(double strain) {
+        require_parameter(std::isfinite(strain), "strain", strain, "a finite value");
+        strain_ = strain;
+        offset_ = reduce_offset(std::fmod(strain * lengths_.y(), lengths_.x()));
+    }
+
+    /// \brief Adds a strain increment; the offset is advanced incrementally so that it stays
+    /// accurate at large strains.
+    void advance_strain(double dstrain) {
+        strain_ += dstrain;
+        offset_ = reduce_offset(std::fmod(offset_ + dstrain * lengths_.y(), lengths_.x()));
+    }
+
+    /// \brief Maps a position into the primary box; crossing y shifts x by the offset.
+    Vec3 wrap(Vec3 r) const {
+        const double ny = std::floor(r.y() / lengths_.y());
+        r.y() -= ny * lengths_.y();
+        r.x() -= ny * offset_;
+        r.x() -= std::floor(r.x() / lengths_.x()) * lengths_.x();
+        if constexpr (D == 3) r.z() -= std::floor(r.z() / lengths_.z()) * lengths_.z();
+        // Rounding can leave a coordinate exactly at L; keep the half-open interval.
+        for (int k = 0; k < D; ++k) {
+            if (r[k] >= lengths_[k]) r[k] = 0.0;
+        }
+        return r;
+    }
+
+    /// \brief Nearest-image separation for a raw difference r_j − r_i.
+    ///
+    /// Exact for separations shorter than half of every box length, which the neighbour
+    /// list guarantees for every pair it hands out.
+    Vec3 minimum_image(Vec3 dr) const {
+        const double ny = std::round(dr.y() / lengths_.y());
+        dr.y() -= ny * lengths_.y();
+        dr.x() -= ny * offset_;
+        dr.x() -= std::round(dr.x() / lengths_.x()) * lengths_.x();
+        if constexpr (D == 3) dr.z() -= std::round(dr.z() / lengths_.z()) * lengths_.z();
+        return dr;
+    }
+
+    /// \brief Separation r_j − r_i of the nearest image of j as seen from i.
+    Vec3 separation(const Vec3& ri, const Vec3& rj) const { return minimum_image(rj - ri); }
+
+    /// \brief Affine velocity u∞(r) = (y − L_y/2) e_x of a point in the primary box (units aγ̇).
+    Vec3 affine_velocity(const Vec3& r) const { return {r.y() - 0.5 * lengths_.y(), 0.0, 0.0}; }
+
+    /// \brief u∞ at the image of j minus u∞ at i for their separation r_ij (from
+    /// `separation`): γ̇ r_y e_x, whichever boundary the image lies across.
+    static Vec3 affine_velocity_difference(const Vec3& separation) {
+        return {separation.y(), 0.0, 0.0};
+    }
+
+private:
+    double reduce_offset(double offset) const {
+        if (offset < 0.0) offset += lengths_.x();
+        return offset >= lengths_.x() ? 0.0 : offset;
+    }
+
+    Vec3 lengths_;
+    double strain_ = 0.0;
+    double offset_ = 0.0;
+};
+
+}  // namespace lubdyn

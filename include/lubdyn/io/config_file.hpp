@@ -1,0 +1,75 @@
+/// \file
+/// \brief The `lubdyn-config 1` text format for configurations (compiled in `lubdyn::io`).
+///
+///     # comments start with '#', anywhere
+///     lubdyn-config 1
+///     box Lx Ly Lz          (Lz = 0 for a 2D monolayer)
+///     strain gamma          (accumulated shear strain; sets the Lees–Edwards offset)
+///     particles N
+///     x y z radius          (N lines; positions are wrapped into the box on reading)
+///
+/// Columns after `radius` on a particle line are reserved for later versions and ignored.
+#pragma once
+
+#include <lubdyn/init/particles.hpp>
+
+#include <filesystem>
+#include <iosfwd>
+#include <stdexcept>
+#include <string>
+
+namespace lubdyn::io {
+
+/// \brief A malformed or unreadable configuration file; the message has file, line and reason.
+class ConfigFileError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// \brief A configuration as stored, before the dimension is fixed at compile time.
+struct ConfigRecord {
+    Vec3 box_lengths = Vec3::Zero();  ///< L_z = 0 marks a 2D monolayer
+    double strain = 0.0;
+    Particles particles;
+
+    /// \brief 2 for a monolayer (L_z = 0), else 3.
+    int dimension() const { return box_lengths.z() == 0.0 ? 2 : 3; }
+};
+
+/// \brief Parses the format from a stream; `source` names it in error messages.
+/// Positions are returned as written (not wrapped).
+ConfigRecord parse_config(std::istream& in, const std::string& source);
+/// \brief Reads a file. \throws ConfigFileError
+ConfigRecord read_config(const std::filesystem::path& path);
+/// \brief Writes the format with round-trip precision.
+void write_config(std::ostream& out, const ConfigRecord& record);
+/// \brief Writes a file atomically (a temporary file renamed over the target), so a failed
+/// write never leaves a half-written configuration. \throws ConfigFileError
+void write_config(const std::filesystem::path& path, const ConfigRecord& record);
+
+/// \brief A record of a configuration.
+template <int D>
+ConfigRecord to_record(const Configuration<D>& config) {
+    return {config.box.lengths(), config.box.strain(), config.particles};
+}
+
+/// \brief A configuration from a record, positions wrapped into the box.
+/// \throws ConfigFileError if the record's dimension is not D.
+template <int D>
+Configuration<D> from_record(ConfigRecord record, const std::string& source = "configuration") {
+    if (record.dimension() != D) {
+        throw ConfigFileError(source + ": holds a " + std::to_string(record.dimension()) +
+                              "D configuration, but a " + std::to_string(D) + "D one is needed");
+    }
+    Configuration<D> config{LeesEdwardsBox<D>(record.box_lengths, record.strain), std::move(record.particles)};
+    for (auto& r : config.particles.position) r = config.box.wrap(r);
+    return config;
+}
+
+/// \brief Reads a file as a D-dimensional configuration, positions wrapped into the box.
+template <int D>
+Configuration<D> read_configuration(const std::filesystem::path& path) {
+    return from_record<D>(read_config(path), path.string());
+}
+
+}  // namespace lubdyn::io

@@ -1,0 +1,21 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_library(lubdyn_catch_main STATIC support/catch_main.cpp)
+target_link_libraries(lubdyn_catch_main PUBLIC Catch2::Catch2)
+
+# A few test executables, each grouping the tests of several headers, to keep the build short.
+function(lubdyn_test_executable name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE lubdyn_catch_main lubdyn_warnings ${T_LIBS})
+  catch_discover_tests(${name} TEST_PREFIX "${name}: ")
+endfunction()
+
+lubdyn_test_executable(test_foundation
+  SOURCES box/test_lees_edwards_box.cpp neighbors/test_pair_list.cpp
+          init/test_random_bidisperse.cpp io/test_config_file.cpp
+  LIBS lubdyn::lubdyn lubdyn::io)
+
+include(header_check.cmake)
+include(consumer/consumers.cmake)

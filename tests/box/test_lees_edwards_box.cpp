@@ -1,0 +1,92 @@
+#include <lubdyn/box/lees_edwards_box.hpp>
+
+#include "../support/random_particles.hpp"
+
+#include <catch2/catch.hpp>
+
+using namespace lubdyn;
+using Catch::Matchers::Contains;
+
+TEST_CASE("box: wrapping across the sheared boundary (hand-worked)", "[box]") {
+    LeesEdwardsBox<3> box(Vec3(10, 10, 10), 0.25);  // offset 2.5
+    CHECK(box.offset() == Approx(2.5));
+    // Leaving through the top re-enters at the bottom, shifted back by the offset.
+    CHECK((box.wrap(Vec3(3, 11, 4)) - Vec3(0.5, 1, 4)).norm() < 1e-12);
+    // Leaving through the bottom re-enters at the top, shifted forward by the offset.
+    CHECK((box.wrap(Vec3(1, -1, 4)) - Vec3(3.5, 9, 4)).norm() < 1e-12);
+    CHECK((box.wrap(Vec3(9.9, 10.2, -0.5)) - Vec3(7.4, 0.2, 9.5)).norm() < 1e-12);
+    CHECK((box.wrap(Vec3(12, 5, 23)) - Vec3(2, 5, 3)).norm() < 1e-12);
+}
+
+TEST_CASE("box: minimum image across the sheared boundary (hand-worked)", "[box]") {
+    LeesEdwardsBox<3> box(Vec3(10, 10, 10), 0.25);
+    // j near the bottom seen from i near the top: its image above sits at (3 + 2.5, 10.5).
+    const Vec3 r = box.separation(Vec3(1, 9.5, 5), Vec3(3, 0.5, 5));
+    CHECK((r - Vec3(4.5, 1.0, 0.0)).norm() < 1e-12);
+    // And the reverse is exactly opposite.
+    CHECK((box.separation(Vec3(3, 0.5, 5), Vec3(1, 9.5, 5)) + r).norm() < 1e-12);
+    // Within the box nothing changes.
+    CHECK((box.separation(Vec3(1, 4, 5), Vec3(2, 5, 6)) - Vec3(1, 1, 1)).norm() < 1e-12);
+}
+
+TEST_CASE("box: minimum image equals the nearest of all images at many strains", "[box]") {
+    for (std::uint64_t seed : {11u, 12u}) {
+        for (double strain : {0.0, 0.5, 1.0, 0.37, 2.71828, 123.456, -0.8}) {
+            LeesEdwardsBox<3> box(Vec3(9.0, 11.0, 8.0), strain);
+            auto p = test::random_particles(box, 60, seed);
+            for (std::size_t i = 0; i < p.size(); ++i) {
+                for (std::size_t j = 0; j < p.size(); ++j) {
+                    const Vec3 expected = test::brute_force_image(box, p.position[i], p.position[j]);
+                    const Vec3 got = box.separation(p.position[i], p.position[j]);
+                    if (expected.norm() < 3.9) REQUIRE((got - expected).norm() < 1e-9);
+                }
+            }
+        }
+    }
+}
+
+TEST_CASE("box: offset stays exact at large strains", "[box]") {
+    LeesEdwardsBox<3> box(Vec3(7.3, 11.1, 5.0));
+    const double step = 1e-3;
+    double gamma = 0.0;
+    for (int k = 1; k <= 1'000'000; ++k) {
+        box.advance_strain(step);
+        gamma = k * step;
+    }
+    const double expected = std::fmod(gamma * 11.1, 7.3);
+    CHECK(box.strain() == Approx(1000.0).epsilon(1e-10));  // a million rounded additions
+    CHECK(std::abs(box.offset() - expected) < 1e-8);
+    CHECK(box.offset() >= 0.0);
+    CHECK(box.offset() < 7.3);
+    box.set_strain(-0.2);  // negative strains map into [0, Lx) too
+    CHECK(box.offset() == Approx(7.3 - 0.2 * 11.1));
+}
+
+TEST_CASE("box: velocity difference across the boundary has the sign of the shear", "[box]") {
+    LeesEdwardsBox<3> box(Vec3(10, 10, 10), 0.3);
+    const Vec3 top(2, 9.5, 1), bottom(2, 0.5, 1);
+    const Vec3 r = box.separation(top, bottom);  // the image of `bottom` lies above `top`
+    REQUIRE(r.y() == Approx(1.0));
+    const Vec3 du = LeesEdwardsBox<3>::affine_velocity_difference(r);
+    CHECK(du.x() == Approx(1.0));  // the image above moves faster in +x
+    // Consistent with u∞ at the image: u∞(bottom) + γ̇ L_y − u∞(top).
+    const double via_image = box.affine_velocity(bottom).x() + 10.0 - box.affine_velocity(top).x();
+    CHECK(du.x() == Approx(via_image));
+    CHECK(box.affine_velocity(Vec3(0, 5, 0)).norm() == 0.0);
+}
+
+TEST_CASE("box: 2D monolayer ignores z", "[box]") {
+    LeesEdwardsBox<2> box(Vec3(10, 10, 3), 0.25);
+    CHECK(box.lengths().z() == 0.0);
+    CHECK(box.volume() == Approx(100.0));
+    CHECK((box.wrap(Vec3(3, 11, 0)) - Vec3(0.5, 1, 0)).norm() < 1e-12);
+    CHECK((box.separation(Vec3(1, 9.5, 0), Vec3(3, 0.5, 0)) - Vec3(4.5, 1.0, 0.0)).norm() < 1e-12);
+}
+
+TEST_CASE("box: bad lengths are rejected with the parameter named", "[box]") {
+    CHECK_THROWS_WITH(LeesEdwardsBox<3>(Vec3(-1, 10, 10)), Contains("box Lx") && Contains("-1"));
+    CHECK_THROWS_WITH(LeesEdwardsBox<3>(Vec3(10, 0, 10)), Contains("box Ly"));
+    CHECK_THROWS_WITH(LeesEdwardsBox<3>(Vec3(10, 10, std::nan(""))), Contains("box Lz"));
+    CHECK_THROWS_AS(LeesEdwardsBox<2>(Vec3(10, std::numeric_limits<double>::infinity(), 0)), InvalidParameter);
+    CHECK_NOTHROW(LeesEdwardsBox<2>(Vec3(10, 10, 0)));
+}

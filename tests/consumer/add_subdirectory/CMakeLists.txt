@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.20)
+project(lubdyn_consumer_add_subdirectory LANGUAGES CXX)
+add_subdirectory(${LUBDYN_SOURCE_DIR} lubdyn)
+add_executable(consumer ../consumer.cpp)
+target_link_libraries(consumer PRIVATE lubdyn::lubdyn lubdyn::io)

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.20)
+project(lubdyn_consumer_find_package LANGUAGES CXX)
+find_package(lubdyn 0.1 REQUIRED)
+add_executable(consumer ../consumer.cpp)
+target_link_libraries(consumer PRIVATE lubdyn::lubdyn lubdyn::io)
