@@ -1,1 +1,12 @@
-# benchmarks
+find_package(benchmark REQUIRED)
+
+# One executable per group of modules; run them with --benchmark_counters_tabular=true.
+function(lubdyn_benchmark name)
+  cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${B_SOURCES})
+  target_link_libraries(${name} PRIVATE benchmark::benchmark_main lubdyn_warnings ${B_LIBS})
+endfunction()
+
+lubdyn_benchmark(bench_foundation
+  SOURCES neighbors/bench_pair_list.cpp init/bench_random_bidisperse.cpp
+  LIBS lubdyn::lubdyn)
