@@ -5,4 +5,17 @@ set_target_properties(lubdyn_io PROPERTIES EXPORT_NAME io OUTPUT_NAME lubdyn_io 
 target_link_libraries(lubdyn_io PUBLIC lubdyn PRIVATE $<BUILD_INTERFACE:lubdyn_warnings>)
 set(exported lubdyn lubdyn_io)
 
+if(LUBDYN_WITH_CHOLMOD)
+  find_package(CHOLMOD REQUIRED)
+  find_package(OpenMP REQUIRED)
+  add_library(lubdyn_cholmod solver/cholmod_solver.cpp)
+  add_library(lubdyn::cholmod ALIAS lubdyn_cholmod)
+  set_target_properties(lubdyn_cholmod PROPERTIES EXPORT_NAME cholmod OUTPUT_NAME lubdyn_cholmod
+                        POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(lubdyn_cholmod PUBLIC lubdyn
+                        PRIVATE CHOLMOD::CHOLMOD OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS} $<BUILD_INTERFACE:lubdyn_warnings>)
+  target_compile_definitions(lubdyn_cholmod INTERFACE LUBDYN_HAVE_CHOLMOD=1)
+  list(APPEND exported lubdyn_cholmod)
+endif()
+
 set(LUBDYN_EXPORTED_TARGETS ${exported} PARENT_SCOPE)

@@ -19,3 +19,8 @@ lubdyn_test_executable(test_foundation
 
 include(header_check.cmake)
 include(consumer/consumers.cmake)
+
+lubdyn_test_executable(test_hydro
+  SOURCES hydro/test_lubrication.cpp hydro/test_pair_operators.cpp hydro/test_assembly.cpp
+          solver/test_velocity_solver.cpp
+  LIBS lubdyn::lubdyn lubdyn::cholmod)

@@ -1,0 +1,34 @@
+/// \file
+/// \brief The imposed simple shear flow u∞ = γ̇ y e_x, in units where γ̇ = 1.
+#pragma once
+
+#include <lubdyn/core/types.hpp>
+
+#include <Eigen/Core>
+
+namespace lubdyn {
+
+/// \brief Six-component force/torque or velocity/angular-velocity vector of one particle.
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+/// \brief A 6×6 resistance block.
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+/// \brief Rate of strain E∞ = (γ̇/2)(e_x e_y + e_y e_x), in units of γ̇.
+inline Mat3 shear_rate_of_strain() {
+    Mat3 e = Mat3::Zero();
+    e(0, 1) = e(1, 0) = 0.5;
+    return e;
+}
+
+/// \brief Fluid angular velocity Ω∞ = −(γ̇/2) e_z, in units of γ̇.
+inline Vec3 shear_angular_velocity() { return {0.0, 0.0, -0.5}; }
+
+/// \brief Which of the six rigid-body components a particle carries: all six in 3D,
+/// (U_x, U_y, Ω_z) in a 2D monolayer.
+template <int D>
+constexpr int dof_component(int k) {
+    constexpr int planar[3] = {0, 1, 5};
+    return D == 3 ? k : planar[k];
+}
+
+}  // namespace lubdyn

@@ -1,0 +1,34 @@
+/// \file
+/// \brief The contract of a sparse symmetric positive definite solver policy.
+#pragma once
+
+#include <lubdyn/core/error.hpp>
+#include <lubdyn/hydro/resistance_matrix.hpp>
+
+#include <Eigen/Core>
+
+#include <concepts>
+#include <string>
+
+namespace lubdyn {
+
+/// \brief The matrix is not positive definite; `column` is the first failing column (in
+/// the original, unpermuted numbering).
+class NotPositiveDefinite : public NumericalError {
+public:
+    NotPositiveDefinite(const std::string& what, std::size_t failing_column)
+        : NumericalError(what), column(failing_column) {}
+    std::size_t column;
+};
+
+/// \brief A solver policy: a symbolic `analyze` for a pattern, a numeric `factorize` for its
+/// values (throws NotPositiveDefinite), and `solve`, which overwrites the right-hand sides (one
+/// per column) with the solutions and may be called many times per factorization.
+template <class S>
+concept LinearSolver = requires(S s, const SymmetricCsc& a, Eigen::MatrixXd& b) {
+    s.analyze(a);
+    s.factorize(a);
+    s.solve(b);
+};
+
+}  // namespace lubdyn

@@ -1,0 +1,113 @@
+// CHOLMOD wrapper: the matrix is handed over without copying (a cholmod_sparse header over
+// lubdyn's CSC arrays); the factor and the analysis live as long as the solver.
+#include <lubdyn/solver/cholmod_solver.hpp>
+
+#include <cholmod.h>
+#include <dlfcn.h>
+#include <omp.h>
+
+#include <string>
+
+namespace lubdyn {
+
+namespace {
+
+// OpenBLAS exports openblas_set_num_threads; the reference BLAS does not, so look it up.
+void set_blas_threads(int threads) {
+    using SetThreads = void (*)(int);
+    if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(threads);
+}
+
+cholmod_sparse header(const SymmetricCsc& a) {
+    cholmod_sparse s{};
+    s.nrow = s.ncol = static_cast<std::size_t>(a.n);
+    s.nzmax = a.values.size();
+    s.p = const_cast<int*>(a.colptr.data());
+    s.i = const_cast<int*>(a.rowind.data());
+    s.x = const_cast<double*>(a.values.data());
+    s.stype = 1;  // upper triangle stored
+    s.itype = CHOLMOD_INT;
+    s.xtype = CHOLMOD_REAL;
+    s.dtype = CHOLMOD_DOUBLE;
+    s.sorted = 1;
+    s.packed = 1;
+    return s;
+}
+
+}  // namespace
+
+struct CholmodSolver::Impl {
+    cholmod_common common{};
+    cholmod_factor* factor = nullptr;
+
+    explicit Impl(Options options) {
+        cholmod_start(&common);
+        common.supernodal = options.supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
+        common.final_ll = 1;
+        common.quick_return_if_not_posdef = 1;
+        if (options.threads > 0) {
+            // Debian's CHOLMOD asks for 4 OpenMP threads in each region; dynamic adjustment
+            // caps that at the cores, and a single thread makes the regions serial.
+            omp_set_dynamic(1);
+            omp_set_num_threads(options.threads);
+            if (options.threads == 1) omp_set_max_active_levels(0);
+            set_blas_threads(options.threads);
+        }
+    }
+    ~Impl() {
+        if (factor) cholmod_free_factor(&factor, &common);
+        cholmod_finish(&common);
+    }
+    Impl(const Impl&) = delete;
+    Impl& operator=(const Impl&) = delete;
+};
+
+CholmodSolver::CholmodSolver() : CholmodSolver(Options{}) {}
+CholmodSolver::CholmodSolver(Options options) : impl_(std::make_unique<Impl>(options)) {}
+CholmodSolver::~CholmodSolver() = default;
+CholmodSolver::CholmodSolver(CholmodSolver&&) noexcept = default;
+CholmodSolver& CholmodSolver::operator=(CholmodSolver&&) noexcept = default;
+
+void CholmodSolver::analyze(const SymmetricCsc& a) {
+    auto& c = impl_->common;
+    if (impl_->factor) cholmod_free_factor(&impl_->factor, &c);
+    cholmod_sparse s = header(a);
+    impl_->factor = cholmod_analyze(&s, &c);
+    if (!impl_->factor || c.status < CHOLMOD_OK) throw NumericalError("CHOLMOD analysis failed");
+}
+
+void CholmodSolver::factorize(const SymmetricCsc& a) {
+    auto& c = impl_->common;
+    if (!impl_->factor) analyze(a);
+    cholmod_sparse s = header(a);
+    cholmod_factorize(&s, impl_->factor, &c);
+    if (c.status == CHOLMOD_NOT_POSDEF) {
+        const std::size_t k = impl_->factor->minor;
+        const auto* perm = static_cast<const int*>(impl_->factor->Perm);
+        const std::size_t column = perm ? static_cast<std::size_t>(perm[k]) : k;
+        throw NotPositiveDefinite("matrix is not positive definite at column " + std::to_string(column), column);
+    }
+    if (c.status < CHOLMOD_OK) throw NumericalError("CHOLMOD factorization failed (status " + std::to_string(c.status) + ")");
+}
+
+void CholmodSolver::solve(Eigen::MatrixXd& b) const {
+    auto& c = impl_->common;
+    if (!impl_->factor) throw NumericalError("CholmodSolver::solve called before factorize");
+    cholmod_dense rhs{};
+    rhs.nrow = static_cast<std::size_t>(b.rows());
+    rhs.ncol = static_cast<std::size_t>(b.cols());
+    rhs.nzmax = rhs.nrow * rhs.ncol;
+    rhs.d = rhs.nrow;
+    rhs.x = b.data();
+    rhs.xtype = CHOLMOD_REAL;
+    rhs.dtype = CHOLMOD_DOUBLE;
+    cholmod_dense* x = cholmod_solve(CHOLMOD_A, impl_->factor, &rhs, &c);
+    if (!x) throw NumericalError("CHOLMOD solve failed");
+    std::copy_n(static_cast<const double*>(x->x), b.size(), b.data());
+    cholmod_free_dense(&x, &c);
+}
+
+double CholmodSolver::factor_nonzeros() const { return impl_->common.lnz; }
+double CholmodSolver::factor_flops() const { return impl_->common.fl; }
+
+}  // namespace lubdyn
