@@ -7,6 +7,8 @@
 #include <lubdyn/core/flow.hpp>
 #include <lubdyn/hydro/lubrication.hpp>
 
+#include <Eigen/Geometry>  // cross products
+
 namespace lubdyn {
 
 /// \brief Motion of both particles of a pair relative to the imposed flow at their centres
