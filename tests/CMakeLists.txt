@@ -24,3 +24,19 @@ lubdyn_test_executable(test_hydro
   SOURCES hydro/test_lubrication.cpp hydro/test_pair_operators.cpp hydro/test_assembly.cpp
           solver/test_velocity_solver.cpp
   LIBS lubdyn::lubdyn lubdyn::cholmod)
+
+lubdyn_test_executable(test_dynamics
+  SOURCES contact/test_contact_law.cpp integrate/test_integrators.cpp
+  LIBS lubdyn::lubdyn lubdyn::cholmod)
+
+# A policy that breaks its concept fails to compile, with a message that names the concept.
+add_executable(bad_contact_law EXCLUDE_FROM_ALL compile_fail/bad_contact_law.cpp)
+target_link_libraries(bad_contact_law PRIVATE lubdyn::lubdyn)
+add_test(NAME compile_fail_contact_law
+  COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target bad_contact_law)
+set_tests_properties(compile_fail_contact_law PROPERTIES PASS_REGULAR_EXPRESSION "ContactLaw")
+
+if(TARGET lubdyn-shear)
+  add_test(NAME shear_cli COMMAND ${CMAKE_COMMAND} -DSHEAR=$<TARGET_FILE:lubdyn-shear>
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/shear_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/drivers/shear_cli.cmake)
+endif()

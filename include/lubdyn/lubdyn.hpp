@@ -20,3 +20,10 @@
 #include <lubdyn/solver/eigen_solver.hpp>
 #include <lubdyn/solver/linear_solver.hpp>
 #include <lubdyn/solver/velocity_solver.hpp>
+#include <lubdyn/contact/contact_history.hpp>
+#include <lubdyn/contact/contact_law.hpp>
+#include <lubdyn/integrate/step_control.hpp>
+#include <lubdyn/simulation/simulation.hpp>
+#include <lubdyn/stress/averaging.hpp>
+#include <lubdyn/stress/observables.hpp>
+#include <lubdyn/stress/stress.hpp>

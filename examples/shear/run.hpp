@@ -1,0 +1,179 @@
+// lubdyn-shear: the run loop for one dimension and lubrication model (instantiated in the
+// run_*.cpp files), with the contact law and integrator chosen from the parameters.
+#pragma once
+
+#include "output.hpp"
+#include "shear.hpp"
+
+#include <lubdyn/init/random_bidisperse.hpp>
+#include <lubdyn/io/config_file.hpp>
+#include <lubdyn/simulation/simulation.hpp>
+#include <lubdyn/solver/cholmod_solver.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <sstream>
+
+namespace shear {
+
+/// Set by SIGINT/SIGTERM: the run stops after the current step and writes its files.
+std::atomic<bool>& stop_requested();
+void install_signal_handlers();
+
+template <int D>
+lubdyn::Configuration<D> initial_configuration(const Params& p) {
+    if (!p.config.empty()) return lubdyn::io::read_configuration<D>(p.config);
+    return lubdyn::init::random_bidisperse<D>(
+        {.n = p.n, .phi = p.phi, .size_ratio = p.size_ratio, .volume_ratio = p.volume_ratio, .seed = p.seed});
+}
+
+// dt, steps, contacts, max_overlap, then every component's observables.
+template <class Sim>
+std::vector<double> state_values(const Sim& sim) {
+    const lubdyn::StressComponents s = lubdyn::stress_of(sim);
+    std::vector<double> v = {sim.last_dt(), static_cast<double>(sim.steps()), static_cast<double>(sim.contact_count()),
+                             sim.max_overlap()};
+    for (const auto& c : components()) {
+        const auto o = observable_values(lubdyn::rheology(c.of(s), Sim::dim));
+        v.insert(v.end(), o.begin(), o.end());
+    }
+    return v;
+}
+
+inline void write_row(std::ofstream& csv, double strain, double time, const std::vector<double>& values) {
+    csv << json_number(strain) << ',' << json_number(time);
+    for (double v : values) csv << ',' << json_number(v);
+    csv << '\n';
+    csv.flush();
+}
+
+template <class Sim>
+std::string summary_json(const Sim& sim, const Params& p, double kt, const std::string& contact_law,
+                         const std::string& status, double wall, double steady_from, const lubdyn::SteadyAverager& avg,
+                         std::size_t n_particles, double phi) {
+    std::ostringstream j;
+    auto param = [&](const char* name, const std::string& value, const char* unit, bool last = false) {
+        j << "    " << json_string(name) << ": {\"value\": " << value << ", \"unit\": " << json_string(unit) << "}"
+          << (last ? "\n" : ",\n");
+    };
+    j << "{\n  \"program\": \"lubdyn-shear\",\n  \"status\": " << json_string(status) << ",\n  \"parameters\": {\n";
+    param("dim", std::to_string(Sim::dim), "-");
+    param("n", std::to_string(n_particles), "particles");
+    param("phi", json_number(phi), Sim::dim == 3 ? "volume fraction" : "area fraction");
+    param("size_ratio", json_number(p.size_ratio), "-");
+    param("volume_ratio", json_number(p.volume_ratio), "-");
+    param("contact_law", json_string(contact_law), "-");
+    param("mu", json_number(p.mu), "-");
+    param("kn", json_number(p.kn), "k0 = 6 pi eta0 a gammadot");
+    param("kt", json_number(contact_law == "coulomb" ? kt : std::nan("")), "k0");
+    param("delta", json_number(p.delta), "reduced gap");
+    param("max_gap", json_number(p.max_gap), "reduced gap");
+    param("lubrication", json_string(p.lubrication), "-");
+    param("integrator", json_string(p.integrator), "-");
+    param("dmax", json_number(p.dmax), "a");
+    param("strain", json_number(p.strain), "-");
+    param("every", json_number(p.every), "strain");
+    param("steady_from", json_number(steady_from), "strain");
+    param("seed", std::to_string(p.seed), "-");
+    param("config", json_string(p.config), "-");
+    param("threads", std::to_string(p.threads), "-");
+    param("skin", json_number(p.skin), "a", true);
+    j << "  },\n  \"units\": {\"length\": \"a (small radius)\", \"time\": \"1/gammadot\", \"stress\": \"eta0 gammadot\", "
+         "\"force\": \"F0 = 6 pi eta0 a^2 gammadot\"},\n";
+    j << "  \"wall_time_s\": " << json_number(wall) << ",\n  \"steps\": " << sim.steps()
+      << ",\n  \"final_strain\": " << json_number(sim.strain()) << ",\n  \"neighbor_builds\": " << sim.neighbor_builds()
+      << ",\n  \"steps_per_second\": " << json_number(wall > 0 ? static_cast<double>(sim.steps()) / wall : std::nan(""))
+      << ",\n  \"steady_state\": {\"from_strain\": " << json_number(steady_from)
+      << ", \"strain_covered\": " << json_number(avg.covered()) << ", \"batch_width\": " << json_number(p.every)
+      << ", \"error\": \"standard error of the mean by blocking over batch means\"},\n  \"means\": {\n";
+    const auto names = column_names();
+    for (std::size_t q = 2; q < names.size(); ++q) {
+        const auto r = avg.result(q - 2);
+        j << "    " << json_string(names[q]) << ": {\"mean\": " << json_number(r.mean) << ", \"error\": " << json_number(r.error)
+          << ", \"batches\": " << r.samples << "}" << (q + 1 < names.size() ? ",\n" : "\n");
+    }
+    j << "  }\n}\n";
+    return j.str();
+}
+
+template <class Sim>
+int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) {
+    const auto wall_start = std::chrono::steady_clock::now();
+    const double start = sim.strain(), target = start + p.strain;
+    const double steady_from = start + (p.steady_from >= 0.0 ? p.steady_from : 0.5 * p.strain);
+    const double tolerance = 1e-12 * std::max(1.0, std::abs(target));
+    const std::size_t n = sim.configuration().particles.size();
+    const double phi = sim.configuration().packing_fraction();
+
+    std::filesystem::create_directories(p.out);
+    std::ofstream csv(p.out / "rheology.csv");
+    if (!csv) throw std::runtime_error((p.out / "rheology.csv").string() + ": cannot open for writing");
+    csv << "strain,time";
+    for (const auto& c : column_names()) csv << ',' << c;
+    csv << '\n';
+    std::vector<double> now = state_values(sim);
+    write_row(csv, sim.strain(), sim.time(), now);
+
+    lubdyn::SteadyAverager avg(now.size() - 2, steady_from, p.every);
+    Progress progress(target, p.quiet);
+    std::string status = "completed";
+    int code = 0;
+    install_signal_handlers();
+    try {
+        for (std::size_t k = 1; target - sim.strain() > tolerance; ++k) {
+            const double stop = std::min(start + static_cast<double>(k) * p.every, target);
+            while (stop - sim.strain() > tolerance && !stop_requested()) {
+                const double s0 = sim.strain();
+                sim.step(stop - s0);
+                avg.add(s0, sim.last_dt(), std::span<const double>(now).subspan(2));
+                now = state_values(sim);
+                progress.update(sim.strain(), sim.steps());
+            }
+            write_row(csv, sim.strain(), sim.time(), now);
+            if (stop_requested()) {
+                status = "interrupted at strain " + std::to_string(sim.strain());
+                code = 130;
+                break;
+            }
+        }
+    } catch (const lubdyn::NumericalError& e) {
+        status = std::string("failed: ") + e.what();
+        code = 2;
+        std::fprintf(stderr, "\nlubdyn-shear: %s\n", e.what());
+    }
+    progress.finish(sim.strain(), sim.steps());
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    lubdyn::io::write_config(p.out / "final.conf", lubdyn::io::to_record(sim.configuration()));
+    write_atomically(p.out / "summary.json", summary_json(sim, p, kt, contact_law, status, wall, steady_from, avg, n, phi));
+    std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, final.conf)\n",
+                status.c_str(), sim.steps(), wall, p.out.string().c_str());
+    return code;
+}
+
+template <int D, class Model>
+int run(const Params& p) {
+    using namespace lubdyn;
+    require_non_negative("mu", p.mu);
+    require_in_range("every", p.every, 0.0, 1e6);
+    require_positive("strain", p.strain);
+    require_parameter(p.threads >= 1, "threads", p.threads, ">= 1");
+    const double kt = p.kt < 0.0 ? 0.5 * p.kn : p.kt;
+    const Lubrication<Model> lub{.delta = p.delta, .max_gap = p.max_gap};
+    const MaxDisplacement control{.d_max = p.dmax};
+    auto go = [&](auto contact, auto scheme, const char* name) {
+        // Everything is validated here, before the output folder is touched.
+        Simulation sim(initial_configuration<D>(p), lub, contact, scheme, control,
+                       CholmodSolver({.threads = p.threads}), SimulationOptions{.skin = p.skin});
+        return drive(sim, p, kt, name);
+    };
+    const bool pc = p.integrator == "pc";
+    if (p.mu > 0.0) {
+        const Coulomb c{.kn = p.kn, .kt = kt, .mu = p.mu};
+        return pc ? go(c, PredictorCorrector{}, "coulomb") : go(c, Euler{}, "coulomb");
+    }
+    const Frictionless f{.kn = p.kn};
+    return pc ? go(f, PredictorCorrector{}, "frictionless") : go(f, Euler{}, "frictionless");
+}
+
+}  // namespace shear

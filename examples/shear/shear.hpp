@@ -1,0 +1,41 @@
+// lubdyn-shear: the parameters of a run and the entry point for each compiled variant.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace shear {
+
+/// Everything a run needs; units as in docs/parameters.md (lengths a, time 1/γ̇, stiffness k₀).
+struct Params {
+    int dim = 3;
+    std::size_t n = 250;
+    double phi = 0.56;
+    double size_ratio = 1.4;
+    double volume_ratio = 1.0;
+    double mu = 1.0;
+    double kn = 1e5;
+    double kt = -1.0;  // < 0: kn/2
+    double delta = 1e-3;
+    double max_gap = 0.5;
+    double dmax = 5e-4;
+    std::string integrator = "euler";
+    std::string lubrication = "tangential";
+    double strain = 2.0;
+    std::uint64_t seed = 1;
+    std::string config;
+    std::filesystem::path out = "shear-out";
+    double every = 0.02;
+    double steady_from = -1.0;  // < 0: strain/2
+    int threads = 1;
+    double skin = 0.3;
+    bool pair_snapshots = false;
+    bool quiet = false;
+};
+
+/// Runs the simulation for one dimension and lubrication model; returns the exit code.
+template <int D, class Model>
+int run(const Params& p);
+
+}  // namespace shear

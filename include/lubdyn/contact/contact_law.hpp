@@ -1,0 +1,103 @@
+/// \file
+/// \brief Contact laws as policies: frictionless springs and Coulomb friction (MODEL.md
+/// section 4), with the contract stated as a concept.
+#pragma once
+
+#include <lubdyn/core/error.hpp>
+#include <lubdyn/neighbors/pair_geometry.hpp>
+
+#include <Eigen/Geometry>
+
+#include <concepts>
+
+namespace lubdyn {
+
+/// \brief Force on particle i from a contact with j (the force on j is its negative).
+struct ContactForce {
+    Vec3 normal = Vec3::Zero();      ///< along n, repulsive: −k_n ā δ_n n (units F₀)
+    Vec3 tangential = Vec3::Zero();  ///< in the tangent plane (units F₀)
+
+    Vec3 total() const { return normal + tangential; }
+};
+
+/// \brief A contact law: a per-contact state type, the force for a geometry and state, and
+/// the next state after a step (given the tangential sliding displacement at the contact
+/// point over that step, and the geometry at its end). `tracks_history` says whether the
+/// state carries anything; a law without history keeps no per-contact storage.
+template <class L>
+concept ContactLaw = std::regular<typename L::State> &&
+    requires(const L law, const PairGeometry& g, const typename L::State& s, const Vec3& slide) {
+        { law.force(g, s) } -> std::same_as<ContactForce>;
+        { law.next_state(g, s, slide) } -> std::same_as<typename L::State>;
+        { L::tracks_history } -> std::convertible_to<bool>;
+        law.validate();
+    };
+
+/// \brief Normal springs only: F_n = k_n ā δ_n with ā = (a_i + a_j)/2, no tangential state.
+struct Frictionless {
+    struct State {
+        friend constexpr bool operator==(const State&, const State&) = default;
+    };
+    static constexpr bool tracks_history = false;
+
+    double kn = 1e5;  ///< normal stiffness, units k₀ = 6πη₀aγ̇
+
+    void validate() const { require_positive("kn", kn); }
+
+    ContactForce force(const PairGeometry& g, const State&) const {
+        return {-kn * 0.5 * (g.ai + g.aj) * (-g.gap) * g.n, Vec3::Zero()};
+    }
+    State next_state(const PairGeometry&, const State&, const Vec3&) const { return {}; }
+};
+
+/// \brief Normal spring plus a tangential spring k_t ā ξ_t on the tangential displacement at
+/// the contact point, bounded by |F_t| ≤ μ F_n (the contact slides and ξ_t is rescaled onto
+/// the bound). ξ_t is the displacement of j's contact point relative to i's; the spring pulls
+/// i along it.
+struct Coulomb {
+    struct State {
+        Vec3 xi = Vec3::Zero();  ///< tangential spring stretch ξ_t (units a)
+        friend bool operator==(const State&, const State&) = default;
+    };
+    static constexpr bool tracks_history = true;
+
+    double kn = 1e5;  ///< normal stiffness, units k₀
+    double kt = 5e4;  ///< tangential stiffness, units k₀
+    double mu = 1.0;  ///< friction coefficient
+
+    void validate() const {
+        require_positive("kn", kn);
+        require_positive("kt", kt);
+        require_non_negative("mu", mu);
+    }
+
+    ContactForce force(const PairGeometry& g, const State& s) const {
+        const double abar = 0.5 * (g.ai + g.aj);
+        return {-kn * abar * (-g.gap) * g.n, kt * abar * s.xi};
+    }
+
+    State next_state(const PairGeometry& g, const State& s, const Vec3& slide) const {
+        // Keep the stretch in the new tangent plane with its length (the pair rotates).
+        Vec3 xi = s.xi + slide;
+        const double length = xi.norm();
+        xi -= xi.dot(g.n) * g.n;
+        if (const double in_plane = xi.norm(); in_plane > 0.0) xi *= length / in_plane;
+        // Coulomb bound: slide onto |k_t ā ξ| = μ k_n ā δ_n.
+        const double bound = mu * kn * (-g.gap) / kt;
+        if (const double l = xi.norm(); l > bound) xi *= bound / l;
+        return {xi};
+    }
+};
+
+static_assert(ContactLaw<Frictionless>);
+static_assert(ContactLaw<Coulomb>);
+
+/// \brief Tangential velocity of j's contact point relative to i's, for the relative
+/// velocity du = U_j − U_i (the image's, with its affine part) and angular velocities;
+/// lever arms a_i n and −a_j n.
+inline Vec3 sliding_velocity(const PairGeometry& g, const Vec3& du, const Vec3& omega_i, const Vec3& omega_j) {
+    const Vec3 v = du - (g.aj * omega_j + g.ai * omega_i).cross(g.n);
+    return v - v.dot(g.n) * g.n;
+}
+
+}  // namespace lubdyn

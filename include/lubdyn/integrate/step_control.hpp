@@ -1,0 +1,54 @@
+/// \file
+/// \brief Time-step control and integration schemes (MODEL.md section 6).
+#pragma once
+
+#include <lubdyn/core/error.hpp>
+
+#include <algorithm>
+#include <concepts>
+#include <limits>
+
+namespace lubdyn {
+
+/// \brief Explicit Euler: one velocity solve per step (the reference code's choice for
+/// non-Brownian runs); first order.
+struct Euler {
+    static constexpr int stages = 1;
+};
+
+/// \brief Two-stage explicit mid-point predictor–corrector: predict half a step with the
+/// velocities at the start, solve there, take the whole step with the mid-point velocities;
+/// second order, two velocity solves per step.
+struct PredictorCorrector {
+    static constexpr int stages = 2;
+};
+
+/// \brief An integration scheme tag.
+template <class S>
+concept IntegrationScheme = std::same_as<S, Euler> || std::same_as<S, PredictorCorrector>;
+
+/// \brief Adaptive step Δt = d_max / max(max_i |U_i − U∞_i|, max contact sliding speed),
+/// never more than d_max/γ̇. Units: d_max in a, Δt in 1/γ̇.
+struct MaxDisplacement {
+    double d_max = 5e-4;
+
+    void validate() const { require_in_range("dmax", d_max, 0.0, 0.1); }
+    double time_step(double max_speed) const { return d_max / std::max(max_speed, 1.0); }
+};
+
+/// \brief A constant step Δt (units 1/γ̇).
+struct FixedStep {
+    double dt = 1e-4;
+
+    void validate() const { require_in_range("dt", dt, 0.0, 1.0); }
+    double time_step(double) const { return dt; }
+};
+
+/// \brief A step control: validates itself and maps the largest speed to a step.
+template <class C>
+concept StepControl = requires(const C c, double speed) {
+    { c.time_step(speed) } -> std::convertible_to<double>;
+    c.validate();
+};
+
+}  // namespace lubdyn

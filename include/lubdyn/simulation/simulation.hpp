@@ -1,0 +1,327 @@
+/// \file
+/// \brief A rate-controlled simple-shear simulation composed from its modules at compile
+/// time: box, pair list, lubrication model, contact law, solver, scheme and step control.
+#pragma once
+
+#include <lubdyn/contact/contact_history.hpp>
+#include <lubdyn/contact/contact_law.hpp>
+#include <lubdyn/init/particles.hpp>
+#include <lubdyn/integrate/step_control.hpp>
+#include <lubdyn/neighbors/pair_list.hpp>
+#include <lubdyn/solver/velocity_solver.hpp>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace lubdyn {
+
+/// \brief Parameters of a simulation that are not the physics.
+struct SimulationOptions {
+    double skin = 0.3;  ///< neighbour-list skin, units a
+};
+
+/// \brief Inertialess particle dynamics under simple shear (MODEL.md sections 2, 4 and 6).
+///
+/// The state is always consistent: positions, contact states, spring forces and the
+/// velocities solved for them belong to the same instant. The velocity relative to the
+/// imposed flow is split by what drives it, V = V_H + V_C, with V_H = R_FU⁻¹ (R_FE : E∞) and
+/// V_C = R_FU⁻¹ F_C from one factorization (MODEL.md section 7). A step takes Δt from the
+/// step control, moves the particles and the Lees–Edwards offset, commits the contact
+/// states, then solves at the new positions. Observers (any callables taking the
+/// simulation) run after each step; the simulation itself does no I/O.
+///
+/// Units: lengths a, time 1/γ̇ (so time and strain coincide), velocities aγ̇, forces
+/// F₀ = 6πη₀a²γ̇. Velocity vectors have `dofs` entries per particle: (U, Ω) − (U∞, Ω∞) in 3D,
+/// (U_x, U_y, Ω_z − Ω∞_z) − U∞ in 2D.
+template <int D, LubricationModel M, ContactLaw C, IntegrationScheme Scheme, StepControl Control,
+          LinearSolver S = DefaultLinearSolver>
+class Simulation {
+public:
+    static constexpr int dim = D;
+    static constexpr int dofs = Dim<D>::dofs;
+    using Model = M;
+    using ContactLawType = C;
+    using ContactState = typename C::State;
+
+    /// \throws InvalidParameter for a bad parameter or particle (non-finite position,
+    /// non-positive radius), naming it.
+    Simulation(Configuration<D> config, Lubrication<M> lubrication, C contact, Scheme, Control control,
+               S solver = S{}, SimulationOptions options = {})
+        : config_(std::move(config)), contact_(contact), control_(control),
+          pairs_({.max_gap = lubrication.max_gap, .skin = options.skin}),
+          solver_(lubrication, std::move(solver)) {
+        contact_.validate();
+        control_.validate();
+        const auto& p = config_.particles;
+        require_parameter(p.position.size() == p.radius.size() && p.size() > 0, "particles", p.size(),
+                          "at least one, with as many radii as positions");
+        for (std::size_t k = 0; k < p.size(); ++k) {
+            require_parameter(std::isfinite(p.radius[k]) && p.radius[k] > 0.0, "radius[" + std::to_string(k) + "]",
+                              p.radius[k], "a finite value > 0");
+            require_parameter(p.position[k].allFinite(), "position[" + std::to_string(k) + "]",
+                              p.position[k].transpose(), "finite coordinates");
+            if constexpr (D == 2) {
+                require_parameter(p.position[k].z() == 0.0, "position[" + std::to_string(k) + "].z",
+                                  p.position[k].z(), "0 in a 2D monolayer");
+            }
+        }
+        for (auto& r : config_.particles.position) r = config_.box.wrap(r);
+        pairs_.build(config_.box, positions(), radii());
+        if constexpr (C::tracks_history) {
+            for_each_touching([&](const Pair& pr, const PairGeometry&) { history_.push_back(pr, ContactState{}); });
+        }
+        solve();
+    }
+
+    // --- the state -------------------------------------------------------------------------
+    const Configuration<D>& configuration() const { return config_; }
+    const LeesEdwardsBox<D>& box() const { return config_.box; }
+    std::span<const Vec3> positions() const { return config_.particles.position; }
+    std::span<const double> radii() const { return config_.particles.radius; }
+    /// \brief Pairs in the neighbour list (within lubrication range plus skin).
+    std::span<const Pair> pairs() const { return pairs_.pairs(); }
+    /// \brief Contact states (empty for a law without history).
+    const ContactHistory<ContactState>& contact_history() const { return history_; }
+    /// \brief V_H = R_FU⁻¹ (R_FE : E∞), the motion driven by the imposed flow.
+    const Eigen::VectorXd& velocity_hydro() const { return v_hydro_; }
+    /// \brief V_C = R_FU⁻¹ F_C, the motion driven by the contact springs.
+    const Eigen::VectorXd& velocity_contact() const { return v_contact_; }
+    /// \brief V = U − U∞ = V_H + V_C.
+    Eigen::VectorXd velocity() const { return v_hydro_ + v_contact_; }
+    /// \brief Spring forces and torques F_C on each particle (dofs per particle, units F₀).
+    const Eigen::VectorXd& contact_force() const { return f_contact_; }
+
+    double strain() const { return config_.box.strain(); }
+    double time() const { return time_; }
+    std::size_t steps() const { return steps_; }
+    /// \brief The last step's Δt (0 before the first step).
+    double last_dt() const { return last_dt_; }
+    /// \brief Pair-list rebuilds so far.
+    std::size_t neighbor_builds() const { return pairs_.builds(); }
+
+    const Lubrication<M>& lubrication() const { return solver_.lubrication(); }
+    const C& contact_law() const { return contact_; }
+    const Control& step_control() const { return control_; }
+    const VelocitySolver<D, M, S>& velocity_solver() const { return solver_; }
+
+    /// \brief Calls `f(pair, geometry, state)` for every touching pair (ξ ≤ 0).
+    template <class F>
+    void for_each_contact(F&& f) const {
+        for_each_touching([&](const Pair& p, const PairGeometry& g) { f(p, g, state_of(p)); });
+    }
+
+    /// \brief The contact's force on i (spring only; the dashpot is the lubrication).
+    ContactForce contact_force(const PairGeometry& g, const ContactState& s) const { return contact_.force(g, s); }
+
+    /// \brief Number of touching pairs.
+    std::size_t contact_count() const {
+        std::size_t n = 0;
+        for_each_touching([&](const Pair&, const PairGeometry&) { ++n; });
+        return n;
+    }
+
+    /// \brief Largest overlap −h over touching pairs (units a), 0 without contacts.
+    double max_overlap() const {
+        double worst = 0.0;
+        for_each_touching([&](const Pair&, const PairGeometry& g) { worst = std::max(worst, -g.gap); });
+        return worst;
+    }
+
+    /// \brief The largest non-affine particle speed and contact sliding speed, which set Δt.
+    double max_speed() const { return current_motion().max_speed; }
+
+    // --- stepping --------------------------------------------------------------------------
+    /// \brief One step of at most `max_dt`; returns Δt.
+    /// \throws NumericalError if the velocities stop being finite.
+    double step(double max_dt = std::numeric_limits<double>::infinity()) {
+        const Motion start = current_motion();
+        const double dt = std::min(control_.time_step(start.max_speed), max_dt);
+        if (!(dt > 0.0) || !std::isfinite(dt)) {
+            throw NumericalError("time step is not a positive finite number (dt = " + std::to_string(dt) + ")");
+        }
+        // A failed step leaves the state as it was before the step.
+        const Configuration<D> start_config = config_;
+        const ContactHistory<ContactState> start_history = history_;
+        const Eigen::VectorXd start_vh = v_hydro_, start_vc = v_contact_, start_fc = f_contact_;
+        try {
+            if constexpr (Scheme::stages == 2) {
+                advance(start, 0.5 * dt, start_history);
+                solve();
+                Motion mid = current_motion();
+                // Move from x₀ with the mid-point velocities; the affine part is u∞ at the
+                // unwrapped mid-point, u∞(x₀) + (y½ − y₀) e_x.
+                for (std::size_t k = 0; k < mid.velocity.size(); ++k) {
+                    const Vec3 v_mid = mid.velocity[k] - config_.box.affine_velocity(config_.particles.position[k]);
+                    mid.velocity[k] = config_.box.affine_velocity(start_config.particles.position[k]) +
+                                      Vec3(0.5 * dt * start.velocity[k].y(), 0.0, 0.0) + v_mid;
+                }
+                config_ = start_config;
+                advance(mid, dt, start_history, &start);
+            } else {
+                advance(start, dt, start_history);
+            }
+            solve();
+        } catch (...) {
+            config_ = start_config;
+            history_ = start_history;
+            v_hydro_ = start_vh;
+            v_contact_ = start_vc;
+            f_contact_ = start_fc;
+            pairs_.build(config_.box, positions(), radii());
+            throw;
+        }
+        time_ += dt;
+        last_dt_ = dt;
+        ++steps_;
+        return dt;
+    }
+
+    /// \brief Steps until the strain reaches `target` exactly (the last step is shortened),
+    /// calling every observer with the simulation after each step.
+    template <class... Observers>
+    void run_to_strain(double target, Observers&&... observers) {
+        require_parameter(std::isfinite(target) && target >= strain(), "target strain", target,
+                          "finite and not below the current strain");
+        const double tolerance = 1e-12 * std::max(1.0, std::abs(target));
+        while (target - strain() > tolerance) {
+            step(target - strain());
+            (observers(*this), ...);
+        }
+    }
+
+private:
+    // Velocities to move with and contact sliding velocities, at one instant.
+    struct Motion {
+        std::vector<Vec3> velocity;               // full U = U∞ + V of each particle
+        std::vector<std::pair<Pair, Vec3>> slide; // touching pairs (sorted) and sliding velocity
+        double max_speed = 0.0;
+
+        const Vec3* slide_of(const Pair& p) const {
+            auto it = std::lower_bound(slide.begin(), slide.end(), p.key(),
+                                       [](const auto& e, std::uint64_t k) { return e.first.key() < k; });
+            return it != slide.end() && it->first == p ? &it->second : nullptr;
+        }
+    };
+
+    Vec3 translational(const Eigen::VectorXd& v, std::size_t i) const {
+        return D == 3 ? Vec3(v.segment<3>(6 * i)) : Vec3(v[3 * i], v[3 * i + 1], 0.0);
+    }
+    Vec3 angular(const Eigen::VectorXd& v, std::size_t i) const {
+        return D == 3 ? Vec3(v.segment<3>(6 * i + 3)) : Vec3(0.0, 0.0, v[3 * i + 2]);
+    }
+
+    template <class F>
+    void for_each_touching(F&& f) const {
+        for (const Pair& p : pairs_.pairs()) {
+            const PairGeometry g = pair_geometry(config_.box, positions(), radii(), p);
+            if (g.in_contact()) f(p, g);
+        }
+    }
+
+    ContactState state_of(const Pair& p) const {
+        if constexpr (C::tracks_history) {
+            if (const ContactState* s = history_.find(p)) return *s;
+        }
+        return ContactState{};
+    }
+
+    Motion current_motion() const {
+        Motion m;
+        const Eigen::VectorXd v = velocity();
+        const std::size_t n = config_.particles.size();
+        m.velocity.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const Vec3 u = translational(v, i);
+            m.velocity[i] = config_.box.affine_velocity(config_.particles.position[i]) + u;
+            m.max_speed = std::max(m.max_speed, u.norm());
+        }
+        const Vec3 omega_flow = shear_angular_velocity();
+        for_each_touching([&](const Pair& p, const PairGeometry& g) {
+            const Vec3 du = translational(v, p.j) - translational(v, p.i) + LeesEdwardsBox<D>::affine_velocity_difference(g.r);
+            const Vec3 s = sliding_velocity(g, du, omega_flow + angular(v, p.i), omega_flow + angular(v, p.j));
+            m.slide.emplace_back(p, s);
+            m.max_speed = std::max(m.max_speed, s.norm());
+        });
+        return m;
+    }
+
+    // Moves by `m` over dt from the current positions, then commits contact states that
+    // start from `from` and slide by m's (or, where m lacks a contact, `fallback`'s) sliding
+    // velocity × dt, evaluated at the new geometry.
+    void advance(const Motion& m, double dt, const ContactHistory<ContactState>& from, const Motion* fallback = nullptr) {
+        auto& x = config_.particles.position;
+        for (std::size_t i = 0; i < x.size(); ++i) x[i] += dt * m.velocity[i];
+        config_.box.advance_strain(dt);
+        for (auto& r : x) r = config_.box.wrap(r);
+        pairs_.update(config_.box, positions(), radii());
+        if constexpr (C::tracks_history) {
+            ContactHistory<ContactState> next;
+            for_each_touching([&](const Pair& p, const PairGeometry& g) {
+                const ContactState* old = from.find(p);
+                if (!old) {
+                    next.push_back(p, ContactState{});  // a new contact starts unstretched
+                    return;
+                }
+                const Vec3* s = m.slide_of(p);
+                if (!s && fallback) s = fallback->slide_of(p);
+                next.push_back(p, contact_.next_state(g, *old, s ? Vec3(*s * dt) : Vec3(Vec3::Zero())));
+            });
+            history_ = std::move(next);
+        }
+    }
+
+    // Spring forces at the current state, then V_H and V_C from one factorization.
+    void solve() {
+        const std::size_t n = config_.particles.size();
+        f_contact_.setZero(static_cast<Eigen::Index>(n * dofs));
+        for_each_contact([&](const Pair& p, const PairGeometry& g, const ContactState& s) {
+            const ContactForce f = contact_.force(g, s);
+            const Vec3 fi = f.total();
+            const Vec3 ti = (g.ai * g.n).cross(f.tangential);
+            const Vec3 tj = (-g.aj * g.n).cross(-f.tangential);
+            add(f_contact_, p.i, fi, ti);
+            add(f_contact_, p.j, -fi, tj);
+        });
+        solver_.update(config_.box, positions(), radii(), pairs_.pairs());
+        Eigen::MatrixXd rhs(static_cast<Eigen::Index>(n * dofs), 2);
+        rhs.col(0) = solver_.strain_force();
+        rhs.col(1) = f_contact_;
+        solver_.solve(rhs);
+        if (!rhs.allFinite()) {
+            throw NumericalError("velocities are not finite at strain " + std::to_string(strain()) + " after " +
+                                 std::to_string(steps_) + " steps");
+        }
+        v_hydro_ = rhs.col(0);
+        v_contact_ = rhs.col(1);
+    }
+
+    static void add(Eigen::VectorXd& f, std::size_t i, const Vec3& force, const Vec3& torque) {
+        for (int c = 0; c < dofs; ++c) {
+            const int k = dof_component<D>(c);
+            f[static_cast<Eigen::Index>(i * dofs + c)] += k < 3 ? force[k] : torque[k - 3];
+        }
+    }
+
+    Configuration<D> config_;
+    C contact_;
+    Control control_;
+    PairList<D> pairs_;
+    VelocitySolver<D, M, S> solver_;
+    ContactHistory<ContactState> history_;
+    Eigen::VectorXd v_hydro_, v_contact_, f_contact_;
+    double time_ = 0.0;
+    double last_dt_ = 0.0;
+    std::size_t steps_ = 0;
+};
+
+template <int D, LubricationModel M, ContactLaw C, IntegrationScheme Scheme, StepControl Control>
+Simulation(Configuration<D>, Lubrication<M>, C, Scheme, Control) -> Simulation<D, M, C, Scheme, Control>;
+template <int D, LubricationModel M, ContactLaw C, IntegrationScheme Scheme, StepControl Control, LinearSolver S>
+Simulation(Configuration<D>, Lubrication<M>, C, Scheme, Control, S) -> Simulation<D, M, C, Scheme, Control, S>;
+template <int D, LubricationModel M, ContactLaw C, IntegrationScheme Scheme, StepControl Control, LinearSolver S>
+Simulation(Configuration<D>, Lubrication<M>, C, Scheme, Control, S, SimulationOptions)
+    -> Simulation<D, M, C, Scheme, Control, S>;
+
+}  // namespace lubdyn

@@ -1,0 +1,95 @@
+/// \file
+/// \brief Time averages with a statistical error that accounts for correlation.
+#pragma once
+
+#include <lubdyn/core/error.hpp>
+
+#include <cmath>
+#include <span>
+#include <vector>
+
+namespace lubdyn {
+
+/// \brief A mean, its standard error and the number of samples behind the error.
+struct MeanWithError {
+    double mean = 0.0;
+    double error = 0.0;        ///< standard error of the mean; NaN when it cannot be estimated
+    std::size_t samples = 0;
+};
+
+/// \brief Mean and standard error of a correlated series by blocking (Flyvbjerg & Petersen
+/// 1989): neighbours are averaged pairwise level by level, and the error is the largest
+/// estimate over the levels that keep at least 8 blocks (the plateau is reached once blocks
+/// are longer than the correlation time). With fewer than 8 samples the error is NaN.
+inline MeanWithError blocking_mean(std::span<const double> series) {
+    MeanWithError r;
+    r.samples = series.size();
+    if (series.empty()) return r;
+    std::vector<double> x(series.begin(), series.end());
+    double sum = 0.0;
+    for (double v : x) sum += v;
+    r.mean = sum / static_cast<double>(x.size());
+    r.error = std::nan("");
+    double best = -1.0;
+    while (x.size() >= 8) {
+        double var = 0.0;
+        for (double v : x) var += (v - r.mean) * (v - r.mean);
+        const double n = static_cast<double>(x.size());
+        best = std::max(best, std::sqrt(var / (n * (n - 1.0))));
+        std::vector<double> half(x.size() / 2);
+        for (std::size_t k = 0; k < half.size(); ++k) half[k] = 0.5 * (x[2 * k] + x[2 * k + 1]);
+        x = std::move(half);
+    }
+    if (best >= 0.0) r.error = best;
+    return r;
+}
+
+/// \brief Time averages of several quantities over a steady window, weighted by the step
+/// length, with batch means of fixed strain width that feed the blocking error.
+///
+/// Call `add(strain, dt, values)` with the strain at the start of a step of length dt and the
+/// values of the state at that start; steps before `start` are ignored.
+class SteadyAverager {
+public:
+    SteadyAverager(std::size_t quantities, double start, double batch_width)
+        : start_(start), width_(batch_width), sum_(quantities, 0.0), batch_(quantities, 0.0),
+          batches_(quantities) {
+        require_non_negative("steady-state start strain", start);
+        require_positive("batch width", batch_width);
+    }
+
+    void add(double strain, double dt, std::span<const double> values) {
+        if (strain + 1e-12 < start_) return;
+        for (std::size_t q = 0; q < sum_.size(); ++q) {
+            sum_[q] += values[q] * dt;
+            batch_[q] += values[q] * dt;
+        }
+        weight_ += dt;
+        batch_weight_ += dt;
+        if (batch_weight_ >= width_ * (1.0 - 1e-9)) {
+            for (std::size_t q = 0; q < sum_.size(); ++q) {
+                batches_[q].push_back(batch_[q] / batch_weight_);
+                batch_[q] = 0.0;
+            }
+            batch_weight_ = 0.0;
+        }
+    }
+
+    /// \brief Strain (time) covered by the window so far.
+    double covered() const { return weight_; }
+
+    /// \brief Mean over the whole window; error by blocking over the complete batches.
+    MeanWithError result(std::size_t q) const {
+        MeanWithError r = blocking_mean(batches_[q]);
+        r.mean = weight_ > 0.0 ? sum_[q] / weight_ : std::nan("");
+        return r;
+    }
+
+private:
+    double start_, width_;
+    std::vector<double> sum_, batch_;
+    std::vector<std::vector<double>> batches_;
+    double weight_ = 0.0, batch_weight_ = 0.0;
+};
+
+}  // namespace lubdyn

@@ -1,0 +1,94 @@
+#include <lubdyn/init/random_bidisperse.hpp>
+#include <lubdyn/simulation/simulation.hpp>
+
+#include <catch2/catch.hpp>
+
+using namespace lubdyn;
+
+namespace {
+
+// Two spheres passing each other in shear, squeeze lubrication in range throughout (ξ_max
+// large, so the interaction never switches on or off) and no contact: a smooth problem.
+Configuration<3> passing_pair() {
+    Configuration<3> c{LeesEdwardsBox<3>(Vec3(30, 30, 30)), {}};
+    c.particles.position = {Vec3(16.5, 14.2, 15), Vec3(13.5, 15.8, 15.3)};
+    c.particles.radius = {1.0, 1.4};
+    return c;
+}
+
+template <class Scheme>
+Vec3 final_separation(double dt) {
+    Simulation sim(passing_pair(), Lubrication<SqueezeOnly>{.delta = 1e-3, .max_gap = 8.0}, Frictionless{},
+                   Scheme{}, FixedStep{.dt = dt});
+    sim.run_to_strain(2.0);
+    return sim.box().separation(sim.positions()[0], sim.positions()[1]);
+}
+
+template <class Scheme>
+double convergence_ratio() {
+    const Vec3 reference = final_separation<PredictorCorrector>(1e-4);
+    const double e1 = (final_separation<Scheme>(0.02) - reference).norm();
+    const double e2 = (final_separation<Scheme>(0.01) - reference).norm();
+    INFO("errors " << e1 << " " << e2);
+    return e1 / e2;
+}
+
+}  // namespace
+
+TEST_CASE("integrators: Euler converges at first order", "[integrate]") {
+    const double ratio = convergence_ratio<Euler>();
+    CHECK(ratio > 1.8);
+    CHECK(ratio < 2.2);
+}
+
+TEST_CASE("integrators: predictor-corrector converges at second order", "[integrate]") {
+    const double ratio = convergence_ratio<PredictorCorrector>();
+    CHECK(ratio > 3.6);
+    CHECK(ratio < 4.4);
+}
+
+TEST_CASE("integrators: Euler and predictor-corrector reach the same trajectory as dt -> 0", "[integrate]") {
+    CHECK((final_separation<Euler>(2.5e-4) - final_separation<PredictorCorrector>(2.5e-4)).norm() < 2e-3);
+}
+
+TEST_CASE("integrators: a step moves no particle further than d_max relative to the flow", "[integrate]") {
+    auto c = init::random_bidisperse<3>({.n = 70, .phi = 0.56, .seed = 2});
+    const double dmax = 2e-4;
+    Simulation sim(c, Lubrication<SqueezeTangential>{}, Coulomb{}, Euler{}, MaxDisplacement{.d_max = dmax});
+    for (int k = 0; k < 100; ++k) {
+        const std::vector<Vec3> x0(sim.positions().begin(), sim.positions().end());
+        const double speed = sim.max_speed();
+        const double dt = sim.step();
+        CHECK(dt == Approx(dmax / std::max(speed, 1.0)));
+        CHECK(dt <= dmax);  // never more than d_max/γ̇
+        for (std::size_t i = 0; i < x0.size(); ++i) {
+            Vec3 d = sim.box().separation(x0[i], sim.positions()[i]);
+            d.x() -= dt * (x0[i].y() - 0.5 * sim.box().lengths().y());  // remove the affine motion
+            REQUIRE(d.norm() <= dmax * (1 + 1e-9));
+        }
+    }
+}
+
+TEST_CASE("integrators: runs end exactly at the requested strain and the offset follows", "[integrate]") {
+    auto c = init::random_bidisperse<2>({.n = 60, .phi = 0.7, .seed = 3});
+    Simulation sim(c, Lubrication<SqueezeTangential>{}, Coulomb{}, PredictorCorrector{}, MaxDisplacement{.d_max = 2e-3});
+    std::size_t calls = 0;
+    sim.run_to_strain(0.0123, [&](const auto& s) { ++calls; CHECK(s.strain() <= 0.0123 + 1e-15); });
+    CHECK(sim.strain() == Approx(0.0123).epsilon(1e-14));
+    CHECK(sim.time() == Approx(0.0123).epsilon(1e-12));
+    CHECK(calls == sim.steps());
+    CHECK(sim.box().offset() == Approx(std::fmod(0.0123 * sim.box().lengths().y(), sim.box().lengths().x())));
+}
+
+TEST_CASE("integrators: stiff contacts (k_n = 1e7, d_max scaled) stay finite and bounded", "[integrate]") {
+    auto c = init::random_bidisperse<3>({.n = 70, .phi = 0.56, .seed = 8});
+    const double kn = 1e7, dmax = 5e-4 * 1e5 / kn;
+    Simulation sim(c, Lubrication<SqueezeTangential>{}, Coulomb{.kn = kn, .kt = kn / 2, .mu = 1.0}, Euler{},
+                   MaxDisplacement{.d_max = dmax});
+    for (int k = 0; k < 400; ++k) {
+        sim.step();
+        REQUIRE(sim.velocity().allFinite());
+        REQUIRE(sim.max_overlap() < 1e-3);
+    }
+    CHECK(sim.contact_count() > 0);
+}
