@@ -14,3 +14,7 @@ lubdyn_benchmark(bench_foundation
 lubdyn_benchmark(bench_hydro
   SOURCES hydro/bench_assembly.cpp solver/bench_cholmod.cpp
   LIBS lubdyn::lubdyn lubdyn::cholmod)
+
+lubdyn_benchmark(bench_simulation
+  SOURCES simulation/bench_step.cpp
+  LIBS lubdyn::lubdyn lubdyn::cholmod)

@@ -4,6 +4,7 @@
 
 #include <lubdyn/box/lees_edwards_box.hpp>
 #include <lubdyn/core/error.hpp>
+#include <lubdyn/core/timing.hpp>
 #include <lubdyn/core/types.hpp>
 #include <lubdyn/init/particles.hpp>
 #include <lubdyn/init/random_bidisperse.hpp>

@@ -50,7 +50,7 @@ struct CholmodSolver::Impl {
             // caps that at the cores, and a single thread makes the regions serial.
             omp_set_dynamic(1);
             omp_set_num_threads(options.threads);
-            if (options.threads == 1) omp_set_max_active_levels(0);
+            omp_set_max_active_levels(options.threads == 1 ? 0 : 1);
             set_blas_threads(options.threads);
         }
     }

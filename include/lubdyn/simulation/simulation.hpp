@@ -100,6 +100,13 @@ public:
     double last_dt() const { return last_dt_; }
     /// \brief Pair-list rebuilds so far.
     std::size_t neighbor_builds() const { return pairs_.builds(); }
+    /// \brief Where the steps so far spent their time (solver phases from the velocity solver).
+    PhaseTimes times() const {
+        PhaseTimes t = solver_.times();
+        t.neighbors = neighbor_time_;
+        t.contacts = contact_time_;
+        return t;
+    }
 
     const Lubrication<M>& lubrication() const { return solver_.lubrication(); }
     const C& contact_law() const { return contact_; }
@@ -228,6 +235,7 @@ private:
     }
 
     Motion current_motion() const {
+        ScopedTimer t(contact_time_);
         Motion m;
         const Eigen::VectorXd v = velocity();
         const std::size_t n = config_.particles.size();
@@ -255,7 +263,11 @@ private:
         for (std::size_t i = 0; i < x.size(); ++i) x[i] += dt * m.velocity[i];
         config_.box.advance_strain(dt);
         for (auto& r : x) r = config_.box.wrap(r);
-        pairs_.update(config_.box, positions(), radii());
+        {
+            ScopedTimer t(neighbor_time_);
+            pairs_.update(config_.box, positions(), radii());
+        }
+        ScopedTimer t(contact_time_);
         if constexpr (C::tracks_history) {
             ContactHistory<ContactState> next;
             for_each_touching([&](const Pair& p, const PairGeometry& g) {
@@ -275,15 +287,18 @@ private:
     // Spring forces at the current state, then V_H and V_C from one factorization.
     void solve() {
         const std::size_t n = config_.particles.size();
-        f_contact_.setZero(static_cast<Eigen::Index>(n * dofs));
-        for_each_contact([&](const Pair& p, const PairGeometry& g, const ContactState& s) {
-            const ContactForce f = contact_.force(g, s);
-            const Vec3 fi = f.total();
-            const Vec3 ti = (g.ai * g.n).cross(f.tangential);
-            const Vec3 tj = (-g.aj * g.n).cross(-f.tangential);
-            add(f_contact_, p.i, fi, ti);
-            add(f_contact_, p.j, -fi, tj);
-        });
+        {
+            ScopedTimer t(contact_time_);
+            f_contact_.setZero(static_cast<Eigen::Index>(n * dofs));
+            for_each_contact([&](const Pair& p, const PairGeometry& g, const ContactState& s) {
+                const ContactForce f = contact_.force(g, s);
+                const Vec3 fi = f.total();
+                const Vec3 ti = (g.ai * g.n).cross(f.tangential);
+                const Vec3 tj = (-g.aj * g.n).cross(-f.tangential);
+                add(f_contact_, p.i, fi, ti);
+                add(f_contact_, p.j, -fi, tj);
+            });
+        }
         solver_.update(config_.box, positions(), radii(), pairs_.pairs());
         Eigen::MatrixXd rhs(static_cast<Eigen::Index>(n * dofs), 2);
         rhs.col(0) = solver_.strain_force();
@@ -313,6 +328,7 @@ private:
     Eigen::VectorXd v_hydro_, v_contact_, f_contact_;
     double time_ = 0.0;
     double last_dt_ = 0.0;
+    mutable double neighbor_time_ = 0.0, contact_time_ = 0.0;
     std::size_t steps_ = 0;
 };
 

@@ -2,6 +2,7 @@
 /// \brief The velocity solve R_FU·(U − U∞) = R_FE:E∞ + F_ext (MODEL.md section 2).
 #pragma once
 
+#include <lubdyn/core/timing.hpp>
 #include <lubdyn/hydro/assembly.hpp>
 #include <lubdyn/solver/eigen_solver.hpp>
 #include <lubdyn/solver/linear_solver.hpp>
@@ -39,13 +40,18 @@ public:
     /// definite, for example at non-finite positions.
     void update(const LeesEdwardsBox<D>& box, std::span<const Vec3> positions, std::span<const double> radii,
                 std::span<const Pair> pairs) {
-        assemble_resistance(lub_, box, positions, radii, pairs, shear_rate_of_strain(), R_, strain_force_);
+        {
+            ScopedTimer t(times_.assembly);
+            assemble_resistance(lub_, box, positions, radii, pairs, shear_rate_of_strain(), R_, strain_force_);
+        }
         if (R_.pattern_version() != analysed_version_) {
+            ScopedTimer t(times_.analysis);
             solver_.analyze(R_.csc());
             analysed_version_ = R_.pattern_version();
             ++analyses_;
         }
         try {
+            ScopedTimer t(times_.factorization);
             solver_.factorize(R_.csc());
         } catch (const NotPositiveDefinite& e) {
             throw NumericalError(describe_failure(e.column / dofs, box, positions, radii, pairs));
@@ -54,13 +60,16 @@ public:
     }
 
     /// \brief Overwrites each column of `rhs` with R_FU⁻¹ rhs.
-    void solve(Eigen::MatrixXd& rhs) const { solver_.solve(rhs); }
+    void solve(Eigen::MatrixXd& rhs) const {
+        ScopedTimer t(times_.solve);
+        solver_.solve(rhs);
+    }
 
     /// \brief V = R_FU⁻¹ (R_FE : E∞ + external); `external` may be empty (no external forces).
     Eigen::VectorXd velocities(const Eigen::VectorXd& external = {}) const {
         Eigen::MatrixXd rhs = strain_force_;
         if (external.size() > 0) rhs += external;
-        solver_.solve(rhs);
+        solve(rhs);
         return rhs;
     }
 
@@ -70,6 +79,8 @@ public:
     const S& linear_solver() const { return solver_; }
     std::size_t analyses() const { return analyses_; }
     std::size_t factorizations() const { return factorizations_; }
+    /// \brief Time spent in assembly, analysis, factorization and solves so far.
+    const PhaseTimes& times() const { return times_; }
 
 private:
     std::string describe_failure(std::size_t particle, const LeesEdwardsBox<D>& box, std::span<const Vec3> x,
@@ -95,6 +106,7 @@ private:
     std::uint64_t analysed_version_ = 0;
     std::size_t analyses_ = 0;
     std::size_t factorizations_ = 0;
+    mutable PhaseTimes times_;
 };
 
 }  // namespace lubdyn
