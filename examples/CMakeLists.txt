@@ -1,4 +1,6 @@
+find_package(CLI11 REQUIRED CONFIG)
 add_subdirectory(neighbors)
 if(LUBDYN_WITH_CHOLMOD)
   add_subdirectory(shear)
+  add_subdirectory(fit)
 endif()

@@ -1,4 +1,3 @@
-find_package(CLI11 REQUIRED CONFIG)
 add_executable(lubdyn-shear main.cpp output.cpp run_3d_squeezetangential.cpp run_3d_squeezeonly.cpp
                run_2d_squeezetangential.cpp run_2d_squeezeonly.cpp)
 target_link_libraries(lubdyn-shear PRIVATE lubdyn::lubdyn lubdyn::io lubdyn::cholmod CLI11::CLI11 lubdyn_warnings)

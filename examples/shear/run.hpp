@@ -7,6 +7,8 @@
 
 #include <lubdyn/init/random_bidisperse.hpp>
 #include <lubdyn/io/config_file.hpp>
+#include <lubdyn/io/force_network_svg.hpp>
+#include <lubdyn/stress/pair_views.hpp>
 #include <lubdyn/simulation/simulation.hpp>
 #include <lubdyn/solver/cholmod_solver.hpp>
 
@@ -46,6 +48,30 @@ inline void write_row(std::ofstream& csv, double strain, double time, const std:
     for (double v : values) csv << ',' << json_number(v);
     csv << '\n';
     csv.flush();
+}
+
+inline void write_pairs(const std::filesystem::path& path, const std::vector<lubdyn::PairNormalForce>& pairs) {
+    std::ostringstream t;
+    t << "i,j,rx,ry,rz,normal_force,N1,theta_deg\n";
+    for (const auto& p : pairs) {
+        t << p.pair.i << ',' << p.pair.j << ',' << json_number(p.r.x()) << ',' << json_number(p.r.y()) << ','
+          << json_number(p.r.z()) << ',' << json_number(p.normal_force) << ',' << json_number(p.n1) << ','
+          << json_number(p.theta * 180.0 / std::numbers::pi) << '\n';
+    }
+    write_atomically(path, t.str());
+}
+
+inline void write_angular(const std::filesystem::path& path, const lubdyn::AngularDistribution& a) {
+    double fmax = 0.0;
+    for (int b = 0; b < a.bins(); ++b) fmax = std::max(fmax, std::abs(a.mean_normal_force(b)));
+    std::ostringstream t;
+    t << "theta_deg,mean_normal_force,mean_normal_force_over_max,mean_pairs,N1_over_sigma\n";
+    for (int b = 0; b < a.bins(); ++b) {
+        t << json_number(a.theta(b) * 180.0 / std::numbers::pi) << ',' << json_number(a.mean_normal_force(b)) << ','
+          << json_number(fmax > 0 ? a.mean_normal_force(b) / fmax : 0.0) << ',' << json_number(a.mean_pairs(b)) << ','
+          << json_number(a.n1_over_sigma(b)) << '\n';
+    }
+    write_atomically(path, t.str());
 }
 
 template <class Sim>
@@ -114,8 +140,21 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
     csv << '\n';
     std::vector<double> now = state_values(sim);
     write_row(csv, sim.strain(), sim.time(), now);
+    const std::size_t eta_r_column = 4;  // after dt, steps, contacts, max_overlap
 
     lubdyn::SteadyAverager avg(now.size() - 2, steady_from, p.every);
+    lubdyn::AngularDistribution angular;
+    auto in_window = [&] { return sim.strain() >= steady_from - tolerance; };
+    std::vector<lubdyn::PairNormalForce> pairs_now;
+    if (in_window() || p.pair_snapshots) pairs_now = lubdyn::pair_normal_forces_of(sim);
+    std::size_t snapshot = 0;
+    auto snapshot_pairs = [&] {
+        if (!p.pair_snapshots) return;
+        char name[32];
+        std::snprintf(name, sizeof name, "pairs_%06zu.csv", snapshot++);
+        write_pairs(p.out / name, pairs_now);
+    };
+    snapshot_pairs();
     Progress progress(target, p.quiet);
     std::string status = "completed";
     int code = 0;
@@ -125,12 +164,17 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
             const double stop = std::min(start + static_cast<double>(k) * p.every, target);
             while (stop - sim.strain() > tolerance && !stop_requested()) {
                 const double s0 = sim.strain();
+                const bool was_in_window = in_window();
                 sim.step(stop - s0);
                 avg.add(s0, sim.last_dt(), std::span<const double>(now).subspan(2));
+                if (was_in_window) angular.add(pairs_now, now[eta_r_column], sim.last_dt());
                 now = state_values(sim);
+                const bool at_output = stop - sim.strain() <= tolerance;
+                if (in_window() || (p.pair_snapshots && at_output)) pairs_now = lubdyn::pair_normal_forces_of(sim);
                 progress.update(sim.strain(), sim.steps());
             }
             write_row(csv, sim.strain(), sim.time(), now);
+            snapshot_pairs();
             if (stop_requested()) {
                 status = "interrupted at strain " + std::to_string(sim.strain());
                 code = 130;
@@ -145,8 +189,13 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
     progress.finish(sim.strain(), sim.steps());
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     lubdyn::io::write_config(p.out / "final.conf", lubdyn::io::to_record(sim.configuration()));
+    write_angular(p.out / "angular.csv", angular);
+    if constexpr (Sim::dim == 2) {
+        write_atomically(p.out / "network.svg",
+                         lubdyn::io::force_network_svg(sim.box(), sim.positions(), sim.radii(), lubdyn::pair_normal_forces_of(sim)));
+    }
     write_atomically(p.out / "summary.json", summary_json(sim, p, kt, contact_law, status, wall, steady_from, avg, n, phi));
-    std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, final.conf)\n",
+    std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, angular.csv, final.conf)\n",
                 status.c_str(), sim.steps(), wall, p.out.string().c_str());
     return code;
 }

@@ -28,3 +28,6 @@
 #include <lubdyn/stress/averaging.hpp>
 #include <lubdyn/stress/observables.hpp>
 #include <lubdyn/stress/stress.hpp>
+#include <lubdyn/io/force_network_svg.hpp>
+#include <lubdyn/stress/jamming_fit.hpp>
+#include <lubdyn/stress/pair_views.hpp>
