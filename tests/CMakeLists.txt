@@ -40,3 +40,7 @@ if(TARGET lubdyn-shear)
   add_test(NAME shear_cli COMMAND ${CMAKE_COMMAND} -DSHEAR=$<TARGET_FILE:lubdyn-shear>
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/shear_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/drivers/shear_cli.cmake)
 endif()
+
+lubdyn_test_executable(test_stress
+  SOURCES stress/test_stress.cpp stress/test_averaging.cpp
+  LIBS lubdyn::lubdyn lubdyn::cholmod)

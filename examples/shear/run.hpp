@@ -117,7 +117,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     for (std::size_t q = 2; q < names.size(); ++q) {
         const auto r = avg.result(q - 2);
         j << "    " << json_string(names[q]) << ": {\"mean\": " << json_number(r.mean) << ", \"error\": " << json_number(r.error)
-          << ", \"batches\": " << r.samples << "}" << (q + 1 < names.size() ? ",\n" : "\n");
+          << ", \"batches\": " << r.samples << ", \"blocks\": " << r.blocks << "}" << (q + 1 < names.size() ? ",\n" : "\n");
     }
     j << "  }\n}\n";
     return j.str();

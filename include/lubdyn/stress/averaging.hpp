@@ -10,17 +10,25 @@
 
 namespace lubdyn {
 
-/// \brief A mean, its standard error and the number of samples behind the error.
+/// \brief A mean, its standard error and the blocks behind the error.
 struct MeanWithError {
     double mean = 0.0;
-    double error = 0.0;        ///< standard error of the mean; NaN when it cannot be estimated
-    std::size_t samples = 0;
+    double error = 0.0;       ///< standard error of the mean; NaN when it cannot be estimated
+    std::size_t samples = 0;  ///< length of the series
+    std::size_t blocks = 0;   ///< number of blocks at the level the error was taken from
+
+    /// \brief Standard error of `error` itself, error/√(2(blocks − 1)).
+    double error_of_error() const {
+        return blocks > 1 ? error / std::sqrt(2.0 * static_cast<double>(blocks - 1)) : std::nan("");
+    }
 };
 
 /// \brief Mean and standard error of a correlated series by blocking (Flyvbjerg & Petersen
-/// 1989): neighbours are averaged pairwise level by level, and the error is the largest
-/// estimate over the levels that keep at least 8 blocks (the plateau is reached once blocks
-/// are longer than the correlation time). With fewer than 8 samples the error is NaN.
+/// 1989): neighbours are averaged pairwise level by level until the estimate reaches its
+/// plateau. The level is the first whose block length B satisfies B³ > 2N (e_B/e_1)⁴ (Lee,
+/// Kent & Needs 2011), with e_B the naive error at block length B; if no level with at least
+/// 8 blocks qualifies, the series is too short for its correlation time and the largest
+/// estimate with at least 8 blocks is returned. Fewer than 8 samples: error NaN.
 inline MeanWithError blocking_mean(std::span<const double> series) {
     MeanWithError r;
     r.samples = series.size();
@@ -30,17 +38,33 @@ inline MeanWithError blocking_mean(std::span<const double> series) {
     for (double v : x) sum += v;
     r.mean = sum / static_cast<double>(x.size());
     r.error = std::nan("");
-    double best = -1.0;
-    while (x.size() >= 8) {
+    const double n0 = static_cast<double>(x.size());
+    double e1 = -1.0, fallback = -1.0;
+    std::size_t fallback_blocks = 0;
+    for (double block = 1.0; x.size() >= 8; block *= 2.0) {
         double var = 0.0;
         for (double v : x) var += (v - r.mean) * (v - r.mean);
         const double n = static_cast<double>(x.size());
-        best = std::max(best, std::sqrt(var / (n * (n - 1.0))));
+        const double e = std::sqrt(var / (n * (n - 1.0)));
+        if (e1 < 0.0) e1 = e;
+        if (e > fallback) {
+            fallback = e;
+            fallback_blocks = x.size();
+        }
+        const double ratio = e1 > 0.0 ? e / e1 : 0.0;
+        if (block * block * block > 2.0 * n0 * ratio * ratio * ratio * ratio) {
+            r.error = e;
+            r.blocks = x.size();
+            return r;
+        }
         std::vector<double> half(x.size() / 2);
         for (std::size_t k = 0; k < half.size(); ++k) half[k] = 0.5 * (x[2 * k] + x[2 * k + 1]);
         x = std::move(half);
     }
-    if (best >= 0.0) r.error = best;
+    if (fallback >= 0.0) {
+        r.error = fallback;
+        r.blocks = fallback_blocks;
+    }
     return r;
 }
 

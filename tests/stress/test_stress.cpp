@@ -1,0 +1,154 @@
+#include <lubdyn/init/random_bidisperse.hpp>
+#include <lubdyn/simulation/simulation.hpp>
+#include <lubdyn/stress/observables.hpp>
+#include <lubdyn/stress/pair_views.hpp>
+#include <lubdyn/stress/stress.hpp>
+
+#include "../support/random_geometry.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <Eigen/Eigenvalues>
+
+using namespace lubdyn;
+
+namespace {
+
+template <class Law, class Model = SqueezeTangential>
+auto sheared(std::uint64_t seed, Law law, int steps = 150) {
+    auto c = init::random_bidisperse<3>({.n = 70, .phi = 0.57, .seed = seed});
+    Simulation sim(c, Lubrication<Model>{}, law, Euler{}, MaxDisplacement{.d_max = 1e-3});
+    for (int k = 0; k < steps; ++k) sim.step();
+    return sim;
+}
+
+}  // namespace
+
+TEST_CASE("stress: components sum to the stress computed from the undivided velocity", "[stress]") {
+    const auto sim = sheared(1, Coulomb{.kn = 1e4, .kt = 5e3, .mu = 0.5});
+    const StressComponents split = stress_of(sim);
+    // The same state with V = V_H + V_C put in one piece: no split at all.
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(sim.velocity().size());
+    const StressComponents whole = compute_stress(sim.lubrication(), sim.box(), sim.positions(), sim.radii(), sim.pairs(),
+                                                  sim.velocity(), zero, [&](const Pair& p, const PairGeometry& g) {
+        return sim.contact_force(g, *sim.contact_history().find(p));
+    });
+    const Mat3 total = split.total();
+    CHECK((total - whole.total()).norm() < 1e-10 * total.norm());
+    CHECK((split.hydro() + split.contact() - total).norm() < 1e-12 * total.norm());
+    CHECK((split.reduced_hydro + split.reduced_contact() - split.reduced()).norm() < 1e-12 * total.norm());
+    CHECK((split.reduced() - whole.reduced()).norm() < 1e-10 * total.norm());
+    CHECK(split.contact_normal.norm() > 0.0);
+    CHECK(split.contact_lubrication.norm() > 0.0);
+    // Every part is symmetric.
+    CHECK((total - total.transpose()).norm() < 1e-12 * total.norm());
+}
+
+TEST_CASE("stress: frictionless contacts are purely normal; friction adds the tangential virial", "[stress]") {
+    {
+        // Squeeze-only lubrication and frictionless springs: the touching pairs' force is along n.
+        auto c = init::random_bidisperse<3>({.n = 70, .phi = 0.57, .seed = 2});
+        Simulation sim(c, Lubrication<SqueezeOnly>{}, Frictionless{.kn = 1e4}, Euler{}, MaxDisplacement{.d_max = 1e-3});
+        for (int k = 0; k < 100; ++k) sim.step();
+        const StressComponents s = stress_of(sim);
+        REQUIRE(sim.contact_count() > 0);
+        CHECK(s.contact_tangential.norm() < 1e-12 * s.contact_normal.norm());
+        // The contact pairs' part of σ̃ is the whole contact virial.
+        const Mat3 virial = s.contact_normal + s.contact_tangential;
+        CHECK((s.reduced_contact() - s.reduced_contact_lubrication - virial).norm() < 1e-12 * virial.norm());
+    }
+    const auto rough = sheared(2, Coulomb{.kn = 1e4, .kt = 5e3, .mu = 1.0}, 100);
+    const StressComponents s = stress_of(rough);
+    const Mat3 virial = s.contact_normal + s.contact_tangential;
+    CHECK(s.contact_tangential.norm() > 1e-3 * s.contact_normal.norm());
+    CHECK((virial - (s.reduced_contact() - s.reduced_contact_lubrication) - s.contact_tangential).norm() <
+          1e-12 * virial.norm());
+}
+
+TEST_CASE("stress: the contact virial across the sheared boundary uses the image vector", "[stress]") {
+    // i near the top, j near the bottom: j's image above i is shifted by the offset.
+    Configuration<3> c{LeesEdwardsBox<3>(Vec3(20, 20, 20), 0.3), {}};  // offset 6
+    const Vec3 ri(5.0, 19.5, 10.0);
+    const Vec3 image = ri + Vec3(1.2, 1.59, 0.3).normalized() * 1.998;  // overlap 2e-3
+    const Vec3 rj = c.box.wrap(image);
+    REQUIRE(rj.y() < 5.0);  // wrapped to the bottom
+    c.particles.position = {ri, rj};
+    c.particles.radius = {1.0, 1.0};
+    const Frictionless law{.kn = 1e3};
+    Simulation sim(c, Lubrication<SqueezeOnly>{}, law, Euler{}, MaxDisplacement{});
+    const StressComponents s = stress_of(sim);
+    // By hand: r = image − r_i, n = r/|r|; the spring on i is −k_n ā δ n; the dashpot is the
+    // squeeze force at the contact value for the solved velocities.
+    const Vec3 r = image - ri;
+    const Vec3 n = r.normalized();
+    const Lubrication<SqueezeOnly> lub{};
+    const PairLubrication<SqueezeOnly> op(n, PairScalars<SqueezeOnly>(1.0, 1.0, lub.gap_functions(-1e-3)));
+    const Vec3 f = -law.kn * 2e-3 * n + op.force(0, pair_motion<3>(sim.velocity(), Pair{0, 1}), shear_rate_of_strain()).head<3>();
+    const Mat3 expected = 6.0 * std::numbers::pi / c.box.volume() * (f.dot(n) * r * n.transpose());
+    CHECK((s.contact_normal - expected).norm() < 1e-9 * expected.norm());
+}
+
+TEST_CASE("stress: dilute pair in shear gives the squeeze stresslet of the model", "[stress]") {
+    // Two equal free spheres along the extension axis n = (1, 1, 0)/√2 at reduced gap ξ.
+    // Force balance along n gives the relative speed v = c₁ n·E·n/(c₁ + 2) of each sphere, and
+    // S₁ + S₂ = c₁ (n·E·n − v) n n from the X^G and X^M terms (MODEL.md section 3).
+    const double xi = 0.01, delta = 1e-3;
+    const Vec3 n = Vec3(1, 1, 0).normalized();
+    Configuration<3> c{LeesEdwardsBox<3>(Vec3(30, 30, 30)), {}};
+    const Vec3 centre(15, 15, 15);
+    c.particles.position = {centre - (1 + 0.5 * xi) * n, centre + (1 + 0.5 * xi) * n};
+    c.particles.radius = {1.0, 1.0};
+    Simulation sim(c, Lubrication<SqueezeOnly>{.delta = delta}, Frictionless{}, Euler{}, MaxDisplacement{});
+    const double c1 = 1.0 / (xi + delta), nEn = 0.5;
+    const double v = c1 * nEn / (c1 + 2.0);
+    // Relative to the flow, each sphere is held back towards the other.
+    CHECK(sim.velocity().segment<3>(0).dot(n) == Approx(v).epsilon(1e-10));
+    CHECK(sim.velocity().segment<3>(6).dot(n) == Approx(-v).epsilon(1e-10));
+    const Mat3 expected = 6.0 * std::numbers::pi / c.box.volume() * c1 * (nEn - v) * n * n.transpose();
+    const StressComponents s = stress_of(sim);
+    CHECK((s.hydro_lubrication - expected).norm() < 1e-10 * expected.norm());
+    CHECK((s.solvent - 2.0 * shear_rate_of_strain()).norm() == 0.0);
+    CHECK(rheology(s.total()).eta_r == Approx(1.0 + expected(0, 1)));
+}
+
+TEST_CASE("observables: N0 = N2 + N1/2 and the definitions", "[stress]") {
+    std::mt19937_64 rng(3);
+    for (int k = 0; k < 10; ++k) {
+        Mat3 s = test::random_traceless_symmetric(rng) + test::random_vector(rng).x() * Mat3::Identity();
+        const Rheology r = rheology(s);
+        CHECK(r.N0 == Approx(r.N2 + 0.5 * r.N1));
+        CHECK(r.N1 == Approx(s(0, 0) - s(1, 1)));
+        CHECK(r.N2 == Approx(s(1, 1) - s(2, 2)));
+        CHECK(r.pressure == Approx(-s.trace() / 3.0));
+        CHECK(r.N1_over_sigma == Approx(r.N1 / s(0, 1)));
+    }
+}
+
+TEST_CASE("observables: stress rotation angle matches the eigenvectors of the flow-plane stress", "[stress]") {
+    for (double n1 : {-3.0, -0.4, 0.0, 0.7, 5.0}) {
+        Mat3 s = Mat3::Zero();
+        s(0, 1) = s(1, 0) = 2.0;
+        s(0, 0) = -10.0 + n1;
+        s(1, 1) = -10.0;
+        const Rheology r = rheology(s);
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(s.topLeftCorner<2, 2>());
+        const Eigen::Vector2d major = eig.eigenvectors().col(1);  // largest eigenvalue
+        double angle = std::atan2(major.y(), major.x());
+        if (angle < 0) angle += std::numbers::pi;
+        // E∞'s extension axis is at 45°; θ_s is the stress's departure from it.
+        CHECK(r.theta_s == Approx(angle - 0.25 * std::numbers::pi).margin(1e-12));
+        CHECK(r.theta_s == Approx(std::atan((-n1 / 2.0) / (2.0 + std::sqrt(4.0 + n1 * n1 / 4.0)))).margin(1e-14));
+    }
+}
+
+TEST_CASE("pair views: per-pair N1 contributions add up to the reduced N1", "[stress]") {
+    const auto sim = sheared(4, Coulomb{.kn = 1e4, .kt = 5e3, .mu = 0.5});
+    const auto pairs = pair_normal_forces_of(sim);
+    double sum = 0.0;
+    for (const auto& p : pairs) sum += p.n1;
+    const Mat3 reduced = stress_of(sim).reduced();
+    CHECK(sum == Approx(reduced(0, 0) - reduced(1, 1)).epsilon(1e-10));
+    CHECK(compression_angle(Vec3(1, -1, 0).normalized()) == Approx(0.0).margin(1e-15));
+    CHECK(compression_angle(Vec3(1, 1, 0).normalized()) == Approx(0.5 * std::numbers::pi));
+    CHECK(compression_angle(Vec3(-1, 1, 0).normalized()) == Approx(0.0).margin(1e-15));
+}
