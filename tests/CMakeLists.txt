@@ -44,3 +44,9 @@ endif()
 lubdyn_test_executable(test_stress
   SOURCES stress/test_stress.cpp stress/test_averaging.cpp
   LIBS lubdyn::lubdyn lubdyn::cholmod)
+
+if(TARGET lubdyn-fit)
+  add_test(NAME ensemble_fit COMMAND ${CMAKE_COMMAND} -DENSEMBLE=${PROJECT_SOURCE_DIR}/scripts/lubdyn-ensemble
+           -DFIT=$<TARGET_FILE:lubdyn-fit> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/ensemble_fit
+           -P ${CMAKE_CURRENT_SOURCE_DIR}/drivers/ensemble_fit.cmake)
+endif()
