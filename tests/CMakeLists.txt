@@ -22,7 +22,7 @@ include(consumer/consumers.cmake)
 
 lubdyn_test_executable(test_hydro
   SOURCES hydro/test_lubrication.cpp hydro/test_pair_operators.cpp hydro/test_assembly.cpp
-          solver/test_velocity_solver.cpp
+          solver/test_velocity_solver.cpp solver/test_reused_factorization.cpp
   LIBS lubdyn::lubdyn lubdyn::cholmod)
 
 lubdyn_test_executable(test_dynamics

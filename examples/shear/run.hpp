@@ -11,6 +11,7 @@
 #include <lubdyn/stress/pair_views.hpp>
 #include <lubdyn/simulation/simulation.hpp>
 #include <lubdyn/solver/cholmod_solver.hpp>
+#include <lubdyn/solver/reused_factorization.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -104,6 +105,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     param("seed", std::to_string(p.seed), "-");
     param("config", json_string(p.config), "-");
     param("threads", std::to_string(p.threads), "-");
+    param("solver", json_string(p.solver), "-");
     param("skin", json_number(p.skin), "a", true);
     j << "  },\n  \"units\": {\"length\": \"a (small radius)\", \"time\": \"1/gammadot\", \"stress\": \"eta0 gammadot\", "
          "\"force\": \"F0 = 6 pi eta0 a^2 gammadot\"},\n";
@@ -212,8 +214,14 @@ int run(const Params& p) {
     const MaxDisplacement control{.d_max = p.dmax};
     auto go = [&](auto contact, auto scheme, const char* name) {
         // Everything is validated here, before the output folder is touched.
+        if (p.solver == "direct") {
+            Simulation sim(initial_configuration<D>(p), lub, contact, scheme, control, CholmodSolver({.threads = p.threads}),
+                           SimulationOptions{.skin = p.skin});
+            return drive(sim, p, kt, name);
+        }
         Simulation sim(initial_configuration<D>(p), lub, contact, scheme, control,
-                       CholmodSolver({.threads = p.threads}), SimulationOptions{.skin = p.skin});
+                       ReusedFactorization<CholmodSolver>({}, CholmodSolver({.threads = p.threads})),
+                       SimulationOptions{.skin = p.skin});
         return drive(sim, p, kt, name);
     };
     const bool pc = p.integrator == "pc";

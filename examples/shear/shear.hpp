@@ -29,6 +29,7 @@ struct Params {
     double every = 0.02;
     double steady_from = -1.0;  // < 0: strain/2
     int threads = 1;
+    std::string solver = "reuse";
     double skin = 0.3;
     bool pair_snapshots = false;
     bool quiet = false;

@@ -31,3 +31,4 @@
 #include <lubdyn/io/force_network_svg.hpp>
 #include <lubdyn/stress/jamming_fit.hpp>
 #include <lubdyn/stress/pair_views.hpp>
+#include <lubdyn/solver/reused_factorization.hpp>

@@ -22,6 +22,22 @@ struct SymmetricCsc {
     std::vector<double> values;
 };
 
+/// \brief y = A x for a symmetric matrix stored by its upper triangle.
+inline Eigen::VectorXd multiply(const SymmetricCsc& a, const Eigen::VectorXd& x) {
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(a.n);
+    for (int c = 0; c < a.n; ++c) {
+        double yc = 0.0;
+        const double xc = x[c];
+        for (int k = a.colptr[c]; k < a.colptr[c + 1]; ++k) {
+            const int r = a.rowind[k];
+            y[r] += a.values[k] * xc;
+            if (r != c) yc += a.values[k] * x[r];
+        }
+        y[c] += yc;
+    }
+    return y;
+}
+
 /// \brief R_FU for D dimensions: a dofs × dofs block per particle (6 in 3D, 3 in 2D) and one
 /// per pair, upper triangle only.
 ///
@@ -98,17 +114,7 @@ public:
     }
 
     /// \brief y = R x, using the symmetry of the stored upper triangle.
-    Eigen::VectorXd multiply(const Eigen::VectorXd& x) const {
-        Eigen::VectorXd y = Eigen::VectorXd::Zero(csc_.n);
-        for (int c = 0; c < csc_.n; ++c) {
-            for (int k = csc_.colptr[c]; k < csc_.colptr[c + 1]; ++k) {
-                const int r = csc_.rowind[k];
-                y[r] += csc_.values[k] * x[c];
-                if (r != c) y[c] += csc_.values[k] * x[r];
-            }
-        }
-        return y;
-    }
+    Eigen::VectorXd multiply(const Eigen::VectorXd& x) const { return lubdyn::multiply(csc_, x); }
 
     /// \brief The full matrix, dense (for tests and small systems).
     Eigen::MatrixXd dense() const {

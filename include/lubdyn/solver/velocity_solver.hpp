@@ -100,7 +100,7 @@ private:
     }
 
     Lubrication<M> lub_;
-    S solver_;
+    mutable S solver_;  // solving updates a solver's caches
     ResistanceMatrix<D> R_;
     Eigen::VectorXd strain_force_;
     std::uint64_t analysed_version_ = 0;

@@ -1,0 +1,47 @@
+#include <lubdyn/init/random_bidisperse.hpp>
+#include <lubdyn/simulation/simulation.hpp>
+#include <lubdyn/solver/cholmod_solver.hpp>
+#include <lubdyn/solver/reused_factorization.hpp>
+
+#include <catch2/catch.hpp>
+
+using namespace lubdyn;
+
+TEST_CASE("reused factorization: PCG solutions match fresh direct solves along a trajectory", "[solver]") {
+    const auto c = init::random_bidisperse<3>({.n = 120, .phi = 0.56, .seed = 13});
+    Simulation direct(c, Lubrication<SqueezeTangential>{}, Coulomb{}, Euler{}, FixedStep{.dt = 2e-4});
+    Simulation reused(c, Lubrication<SqueezeTangential>{}, Coulomb{}, Euler{}, FixedStep{.dt = 2e-4},
+                      ReusedFactorization<CholmodSolver>({.tolerance = 1e-12}));
+    for (int k = 0; k < 60; ++k) {
+        direct.step();
+        reused.step();
+        const Eigen::VectorXd a = direct.velocity(), b = reused.velocity();
+        REQUIRE((a - b).norm() < 1e-8 * a.norm());
+    }
+    const auto& s = reused.velocity_solver().linear_solver();
+    CHECK(s.pcg_solves() > 0);
+    CHECK(s.factorizations() < 61);  // factors were reused
+    CHECK(s.iterations() > 0);
+}
+
+TEST_CASE("reused factorization: refactorizes when PCG would need too many iterations", "[solver]") {
+    const auto c = init::random_bidisperse<3>({.n = 80, .phi = 0.5, .seed = 14});
+    PairList<3> list;
+    list.build(c.box, c.particles.position, c.particles.radius);
+    VelocitySolver<3, SqueezeTangential, ReusedFactorization<CholmodSolver>> vs(
+        Lubrication<SqueezeTangential>{}, ReusedFactorization<CholmodSolver>({.max_iterations = 1}));
+    vs.update(c.box, c.particles.position, c.particles.radius, list.pairs());
+    const Eigen::VectorXd first = vs.velocities();
+    auto moved = c;
+    for (std::size_t k = 0; k < moved.particles.size(); ++k) {
+        moved.particles.position[k] = moved.box.wrap(moved.particles.position[k] + 0.02 * Vec3(std::cos(k), std::sin(k), 0.5));
+    }
+    REQUIRE_FALSE(list.needs_rebuild(moved.box, moved.particles.position));
+    vs.update(moved.box, moved.particles.position, moved.particles.radius, list.pairs());
+    const Eigen::VectorXd second = vs.velocities();
+    VelocitySolver<3, SqueezeTangential, CholmodSolver> fresh;
+    fresh.update(moved.box, moved.particles.position, moved.particles.radius, list.pairs());
+    CHECK((second - fresh.velocities()).norm() < 1e-12 * second.norm());
+    CHECK(vs.linear_solver().factorizations() == 2);  // one iteration was not enough
+    CHECK((first - second).norm() > 0.0);
+}
