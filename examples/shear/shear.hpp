@@ -10,7 +10,7 @@ namespace shear {
 /// Everything a run needs; units as in docs/parameters.md (lengths a, time 1/γ̇, stiffness k₀).
 struct Params {
     int dim = 3;
-    std::size_t n = 250;
+    std::size_t n = 150;
     double phi = 0.56;
     double size_ratio = 1.4;
     double volume_ratio = 1.0;
@@ -22,7 +22,7 @@ struct Params {
     double dmax = 5e-4;
     std::string integrator = "euler";
     std::string lubrication = "tangential";
-    double strain = 2.0;
+    double strain = 1.0;
     std::uint64_t seed = 1;
     std::string config;
     std::filesystem::path out = "shear-out";

@@ -59,6 +59,7 @@ public:
     }
 
     std::size_t factorizations() const { return factorizations_; }
+    /// \brief PCG iterations so far, summed over right-hand sides.
     std::size_t iterations() const { return iterations_; }
     std::size_t pcg_solves() const { return pcg_solves_; }
     const Direct& direct() const { return direct_; }
@@ -76,48 +77,67 @@ private:
         ++factorizations_;
     }
 
-    // PCG on every column; false if any column fails (b is then left as it was, and the
-    // caller solves directly).
+    // PCG on all columns in lockstep, so that each iteration applies the preconditioner to
+    // every unconverged column in one triangular solve (it is memory bound: a second column
+    // costs little). False if a column fails; b is then left as it was.
     bool pcg(Eigen::MatrixXd& b) {
         const auto t0 = Clock::now();
-        Eigen::MatrixXd solution(b.rows(), b.cols());
-        bool ok = true;
-        for (Eigen::Index c = 0; c < b.cols() && ok; ++c) {
-            const Eigen::VectorXd rhs = b.col(c);
-            const double target = options_.tolerance * rhs.norm();
-            Eigen::VectorXd x = static_cast<std::size_t>(c) < guesses_.size() && guesses_[c].size() == rhs.size()
-                                    ? guesses_[c]
-                                    : Eigen::VectorXd::Zero(rhs.size());
-            Eigen::VectorXd r = rhs - multiply(*current_, x);
-            Eigen::MatrixXd z = r;
+        const Eigen::Index n = b.rows(), m = b.cols();
+        Eigen::MatrixXd x(n, m), r(n, m), p(n, m);
+        std::vector<double> rz(static_cast<std::size_t>(m)), target(static_cast<std::size_t>(m));
+        std::vector<Eigen::Index> active;
+        for (Eigen::Index c = 0; c < m; ++c) {
+            const auto k = static_cast<std::size_t>(c);
+            x.col(c) = k < guesses_.size() && guesses_[k].size() == n ? guesses_[k] : Eigen::VectorXd::Zero(n);
+            r.col(c) = b.col(c) - multiply(*current_, x.col(c));
+            target[k] = options_.tolerance * b.col(c).norm();
+            if (r.col(c).norm() > target[k]) active.push_back(c);
+        }
+        auto precondition = [&](const std::vector<Eigen::Index>& cols) {
+            Eigen::MatrixXd z(n, static_cast<Eigen::Index>(cols.size()));
+            for (std::size_t k = 0; k < cols.size(); ++k) z.col(static_cast<Eigen::Index>(k)) = r.col(cols[k]);
             direct_.solve(z);
-            Eigen::VectorXd p = z.col(0);
-            double rz = r.dot(z.col(0));
-            int it = 0;
-            while (r.norm() > target) {
-                if (++it > options_.max_iterations) {
-                    ok = false;
-                    break;
-                }
-                const Eigen::VectorXd q = multiply(*current_, p);
-                const double curvature = p.dot(q);
+            return z;
+        };
+        bool ok = true;
+        if (!active.empty()) {
+            const Eigen::MatrixXd z = precondition(active);
+            for (std::size_t k = 0; k < active.size(); ++k) {
+                p.col(active[k]) = z.col(static_cast<Eigen::Index>(k));
+                rz[static_cast<std::size_t>(active[k])] = r.col(active[k]).dot(p.col(active[k]));
+            }
+        }
+        for (int it = 1; !active.empty(); ++it) {
+            if (it > options_.max_iterations) {
+                ok = false;
+                break;
+            }
+            std::vector<Eigen::Index> still;
+            for (Eigen::Index c : active) {
+                const Eigen::VectorXd q = multiply(*current_, p.col(c));
+                const double curvature = p.col(c).dot(q);
                 if (!(curvature > 0.0)) {
                     ok = false;
                     break;
                 }
-                const double alpha = rz / curvature;
-                x += alpha * p;
-                r -= alpha * q;
-                z = r;
-                direct_.solve(z);
-                const double rz_next = r.dot(z.col(0));
-                p = z.col(0) + (rz_next / rz) * p;
-                rz = rz_next;
+                const double alpha = rz[static_cast<std::size_t>(c)] / curvature;
+                x.col(c) += alpha * p.col(c);
+                r.col(c) -= alpha * q;
+                if (r.col(c).norm() > target[static_cast<std::size_t>(c)]) still.push_back(c);
             }
-            iterations_ += static_cast<std::size_t>(it);
-            solution.col(c) = x;
+            iterations_ += active.size();
+            if (!ok) break;
+            active = std::move(still);
+            if (active.empty()) break;
+            const Eigen::MatrixXd z = precondition(active);
+            for (std::size_t k = 0; k < active.size(); ++k) {
+                const Eigen::Index c = active[k];
+                const double rz_next = r.col(c).dot(z.col(static_cast<Eigen::Index>(k)));
+                p.col(c) = z.col(static_cast<Eigen::Index>(k)) + (rz_next / rz[static_cast<std::size_t>(c)]) * p.col(c);
+                rz[static_cast<std::size_t>(c)] = rz_next;
+            }
         }
-        if (ok) b = solution;
+        if (ok) b = x;
         ++pcg_solves_;
         pcg_seconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
         return ok;
