@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
+
 namespace lubdyn {
 
 /// \brief Six-component force/torque or velocity/angular-velocity vector of one particle.
@@ -29,6 +31,18 @@ template <int D>
 constexpr int dof_component(int k) {
     constexpr int planar[3] = {0, 1, 5};
     return D == 3 ? k : planar[k];
+}
+
+/// \brief Translational part of particle i in a dofs-per-particle velocity (or force) vector.
+template <int D>
+Vec3 translational_part(const Eigen::VectorXd& v, std::size_t i) {
+    return D == 3 ? Vec3(v.segment<3>(6 * i)) : Vec3(v[3 * i], v[3 * i + 1], 0.0);
+}
+
+/// \brief Rotational part of particle i (Ω_z only in 2D).
+template <int D>
+Vec3 angular_part(const Eigen::VectorXd& v, std::size_t i) {
+    return D == 3 ? Vec3(v.segment<3>(6 * i + 3)) : Vec3(0.0, 0.0, v[3 * i + 2]);
 }
 
 }  // namespace lubdyn

@@ -19,7 +19,7 @@ struct PairListParams {
     /// Interaction range as a reduced gap: a pair interacts while ξ = 2h/(a_i + a_j) < max_gap.
     double max_gap = 0.5;
     /// Extra distance kept in the list so that it survives several steps.
-    double skin = 0.4;
+    double skin = 0.3;
 };
 
 /// \brief Pairs i < j whose nearest images lie within (a_i + a_j)(1 + ξ_max/2) + skin.

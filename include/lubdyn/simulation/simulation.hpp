@@ -212,13 +212,6 @@ private:
         }
     };
 
-    Vec3 translational(const Eigen::VectorXd& v, std::size_t i) const {
-        return D == 3 ? Vec3(v.segment<3>(6 * i)) : Vec3(v[3 * i], v[3 * i + 1], 0.0);
-    }
-    Vec3 angular(const Eigen::VectorXd& v, std::size_t i) const {
-        return D == 3 ? Vec3(v.segment<3>(6 * i + 3)) : Vec3(0.0, 0.0, v[3 * i + 2]);
-    }
-
     template <class F>
     void for_each_touching(F&& f) const {
         for (const Pair& p : pairs_.pairs()) {
@@ -241,14 +234,14 @@ private:
         const std::size_t n = config_.particles.size();
         m.velocity.resize(n);
         for (std::size_t i = 0; i < n; ++i) {
-            const Vec3 u = translational(v, i);
+            const Vec3 u = translational_part<D>(v, i);
             m.velocity[i] = config_.box.affine_velocity(config_.particles.position[i]) + u;
             m.max_speed = std::max(m.max_speed, u.norm());
         }
         const Vec3 omega_flow = shear_angular_velocity();
         for_each_touching([&](const Pair& p, const PairGeometry& g) {
-            const Vec3 du = translational(v, p.j) - translational(v, p.i) + LeesEdwardsBox<D>::affine_velocity_difference(g.r);
-            const Vec3 s = sliding_velocity(g, du, omega_flow + angular(v, p.i), omega_flow + angular(v, p.j));
+            const Vec3 du = translational_part<D>(v, p.j) - translational_part<D>(v, p.i) + LeesEdwardsBox<D>::affine_velocity_difference(g.r);
+            const Vec3 s = sliding_velocity(g, du, omega_flow + angular_part<D>(v, p.i), omega_flow + angular_part<D>(v, p.j));
             m.slide.emplace_back(p, s);
             m.max_speed = std::max(m.max_speed, s.norm());
         });

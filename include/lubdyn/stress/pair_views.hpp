@@ -52,12 +52,7 @@ std::vector<PairNormalForce> pair_normal_forces(const Lubrication<M>& lub, const
 template <class Sim>
 std::vector<PairNormalForce> pair_normal_forces_of(const Sim& sim) {
     return pair_normal_forces(sim.lubrication(), sim.box(), sim.positions(), sim.radii(), sim.pairs(), sim.velocity(),
-                              [&](const Pair& p, const PairGeometry& g) {
-        if constexpr (Sim::ContactLawType::tracks_history) {
-            if (const auto* st = sim.contact_history().find(p)) return sim.contact_force(g, *st);
-        }
-        return sim.contact_force(g, typename Sim::ContactState{});
-    });
+                              contact_forces_of(sim));
 }
 
 /// \brief Time-averaged angular distributions over θ ∈ [0, π) in equal bins: the mean normal

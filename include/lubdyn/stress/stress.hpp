@@ -46,16 +46,6 @@ struct StressComponents {
     Mat3 reduced() const { return reduced_hydro + reduced_contact(); }
 };
 
-/// \brief Velocity parts of particle i from a dofs-per-particle vector.
-template <int D>
-Vec3 translational_part(const Eigen::VectorXd& v, std::size_t i) {
-    return D == 3 ? Vec3(v.segment<3>(6 * i)) : Vec3(v[3 * i], v[3 * i + 1], 0.0);
-}
-template <int D>
-Vec3 angular_part(const Eigen::VectorXd& v, std::size_t i) {
-    return D == 3 ? Vec3(v.segment<3>(6 * i + 3)) : Vec3(0.0, 0.0, v[3 * i + 2]);
-}
-
 /// \brief The pair's motion relative to the imposed flow for a velocity vector V (ΔU = −V).
 template <int D>
 PairMotion pair_motion(const Eigen::VectorXd& v, const Pair& p) {
@@ -110,17 +100,23 @@ StressComponents compute_stress(const Lubrication<M>& lub, const LeesEdwardsBox<
     return s;
 }
 
-/// \brief The stress of a simulation's current state (any type with the accessors of
-/// `Simulation`).
+/// \brief The spring force on i of a touching pair of a simulation's state, as a callable
+/// `(pair, geometry) -> ContactForce` (any type with the accessors of `Simulation`).
 template <class Sim>
-StressComponents stress_of(const Sim& sim) {
-    return compute_stress(sim.lubrication(), sim.box(), sim.positions(), sim.radii(), sim.pairs(),
-                          sim.velocity_hydro(), sim.velocity_contact(), [&](const Pair& p, const PairGeometry& g) {
+auto contact_forces_of(const Sim& sim) {
+    return [&sim](const Pair& p, const PairGeometry& g) {
         if constexpr (Sim::ContactLawType::tracks_history) {
             if (const auto* st = sim.contact_history().find(p)) return sim.contact_force(g, *st);
         }
         return sim.contact_force(g, typename Sim::ContactState{});
-    });
+    };
+}
+
+/// \brief The stress of a simulation's current state.
+template <class Sim>
+StressComponents stress_of(const Sim& sim) {
+    return compute_stress(sim.lubrication(), sim.box(), sim.positions(), sim.radii(), sim.pairs(),
+                          sim.velocity_hydro(), sim.velocity_contact(), contact_forces_of(sim));
 }
 
 }  // namespace lubdyn
