@@ -19,6 +19,7 @@ option(LUBDYN_INSTALL "Generate the install target" ON)
 set(LUBDYN_SANITIZE "" CACHE STRING "Sanitizers for the whole build, e.g. 'address,undefined'")
 
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)  # before any target names an install directory
 include(LubdynWarnings)
 
 if(LUBDYN_SANITIZE)
@@ -40,7 +41,6 @@ target_include_directories(lubdyn INTERFACE
 target_compile_features(lubdyn INTERFACE cxx_std_20)
 target_link_libraries(lubdyn INTERFACE Eigen3::Eigen)
 
-include(GNUInstallDirs)
 add_subdirectory(src)
 
 if(LUBDYN_BUILD_EXAMPLES)
