@@ -13,7 +13,8 @@ namespace lubdyn {
 
 /// \brief A solver policy that keeps the factor of an earlier matrix of the same pattern and
 /// solves the current one by preconditioned conjugate gradients (PCG) to a relative residual
-/// ‖b − A x‖ ≤ tolerance ‖b‖, starting from the previous solution of the same column.
+/// ‖b − A x‖ ≤ tolerance ‖b‖, starting from the linear extrapolation 2x₁ − x₂ of the last two
+/// solutions of the same column (the velocities of consecutive steps change smoothly).
 ///
 /// It refactorizes when the pattern changes, when PCG needs more than `max_iterations`, when
 /// the time spent in PCG since the last factorization exceeds `refactor_ratio` times that
@@ -40,7 +41,8 @@ public:
     void analyze(const SymmetricCsc& a) {
         direct_.analyze(a);
         stale_ = true;
-        guesses_.clear();
+        last_.clear();
+        before_last_.clear();
     }
 
     void factorize(const SymmetricCsc& a) {
@@ -55,7 +57,8 @@ public:
             if (!exact_) refactor();
             direct_.solve(b);
         }
-        guesses_.assign(b.colwise().begin(), b.colwise().end());
+        before_last_ = std::move(last_);
+        last_.assign(b.colwise().begin(), b.colwise().end());
     }
 
     std::size_t factorizations() const { return factorizations_; }
@@ -77,6 +80,13 @@ private:
         ++factorizations_;
     }
 
+    Eigen::VectorXd guess(std::size_t column, Eigen::Index n) const {
+        const bool one = column < last_.size() && last_[column].size() == n;
+        const bool two = one && column < before_last_.size() && before_last_[column].size() == n;
+        if (two) return 2.0 * last_[column] - before_last_[column];
+        return one ? last_[column] : Eigen::VectorXd::Zero(n);
+    }
+
     // PCG on all columns in lockstep, so that each iteration applies the preconditioner to
     // every unconverged column in one triangular solve (it is memory bound: a second column
     // costs little). False if a column fails; b is then left as it was.
@@ -88,7 +98,7 @@ private:
         std::vector<Eigen::Index> active;
         for (Eigen::Index c = 0; c < m; ++c) {
             const auto k = static_cast<std::size_t>(c);
-            x.col(c) = k < guesses_.size() && guesses_[k].size() == n ? guesses_[k] : Eigen::VectorXd::Zero(n);
+            x.col(c) = guess(k, n);
             r.col(c) = b.col(c) - multiply(*current_, x.col(c));
             target[k] = options_.tolerance * b.col(c).norm();
             if (r.col(c).norm() > target[k]) active.push_back(c);
@@ -146,7 +156,7 @@ private:
     Options options_;
     Direct direct_;
     const SymmetricCsc* current_ = nullptr;
-    std::vector<Eigen::VectorXd> guesses_;
+    std::vector<Eigen::VectorXd> last_, before_last_;  // the last two solutions, per column
     bool stale_ = true, exact_ = false;
     double factor_seconds_ = 0.0, pcg_seconds_ = 0.0;
     std::size_t factorizations_ = 0, iterations_ = 0, pcg_solves_ = 0;
