@@ -27,7 +27,7 @@ lubdyn_test_executable(test_hydro
 
 lubdyn_test_executable(test_dynamics
   SOURCES contact/test_contact_law.cpp integrate/test_integrators.cpp
-  LIBS lubdyn::lubdyn lubdyn::cholmod)
+  LIBS lubdyn::lubdyn lubdyn::cholmod lubdyn::io)
 
 # A policy that breaks its concept fails to compile, with a message that names the concept.
 add_executable(bad_contact_law EXCLUDE_FROM_ALL compile_fail/bad_contact_law.cpp)

@@ -3,6 +3,7 @@
 #include "shear.hpp"
 
 #include <lubdyn/hydro/lubrication.hpp>
+#include <lubdyn/io/config_file.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -30,7 +31,10 @@ int main(int argc, char** argv) {
     app.add_option("--lubrication", p.lubrication, "squeeze or tangential")->check(CLI::IsMember({"squeeze", "tangential"}));
     app.add_option("--strain", p.strain, "total strain to run");
     app.add_option("--seed", p.seed, "random seed of the initial configuration");
-    app.add_option("--config", p.config, "start from this configuration file instead of generating one");
+    auto* config = app.add_option("--config", p.config, "start from this configuration file instead of generating one");
+    app.add_option("--checkpoint", p.checkpoint,
+                   "resume from this checkpoint (configuration and contact states), e.g. a run's checkpoint.lubdyn")
+        ->excludes(config);
     app.add_option("--out", p.out, "output folder");
     app.add_option("--every", p.every, "output interval in strain");
     app.add_option("--steady-from", p.steady_from, "strain where steady-state averages start (default strain/2)");
@@ -45,6 +49,9 @@ int main(int argc, char** argv) {
     CLI11_PARSE(app, argc, argv);
 
     try {
+        // A starting file decides the dimension (L_z = 0 is a monolayer).
+        if (!p.config.empty()) p.dim = lubdyn::io::read_config(p.config).dimension();
+        if (!p.checkpoint.empty()) p.dim = lubdyn::io::read_checkpoint(p.checkpoint).config.dimension();
         const bool squeeze = p.lubrication == "squeeze";
         if (p.dim == 3) return squeeze ? shear::run<3, lubdyn::SqueezeOnly>(p) : shear::run<3, lubdyn::SqueezeTangential>(p);
         return squeeze ? shear::run<2, lubdyn::SqueezeOnly>(p) : shear::run<2, lubdyn::SqueezeTangential>(p);

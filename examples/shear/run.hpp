@@ -24,11 +24,39 @@ namespace shear {
 std::atomic<bool>& stop_requested();
 void install_signal_handlers();
 
+// The starting point: a checkpoint (configuration and contact states), a configuration
+// file, or a generated configuration.
 template <int D>
-lubdyn::Configuration<D> initial_configuration(const Params& p) {
-    if (!p.config.empty()) return lubdyn::io::read_configuration<D>(p.config);
-    return lubdyn::init::random_bidisperse<D>(
-        {.n = p.n, .phi = p.phi, .size_ratio = p.size_ratio, .volume_ratio = p.volume_ratio, .seed = p.seed});
+lubdyn::io::CheckpointRecord starting_point(const Params& p) {
+    if (!p.checkpoint.empty()) return lubdyn::io::read_checkpoint(p.checkpoint);
+    if (!p.config.empty()) return {lubdyn::io::read_config(p.config), {}};
+    return {lubdyn::io::to_record(lubdyn::init::random_bidisperse<D>(
+                {.n = p.n, .phi = p.phi, .size_ratio = p.size_ratio, .volume_ratio = p.volume_ratio, .seed = p.seed})),
+            {}};
+}
+
+// Contact laws whose state is a tangential stretch go into and out of checkpoints.
+template <class State>
+concept StretchState = requires(State s) {
+    { s.xi } -> std::convertible_to<lubdyn::Vec3>;
+};
+
+template <class Sim>
+void restore_contacts(Sim& sim, const std::vector<lubdyn::io::ContactRecord>& contacts) {
+    if constexpr (Sim::ContactLawType::tracks_history && StretchState<typename Sim::ContactState>) {
+        lubdyn::ContactHistory<typename Sim::ContactState> states;
+        for (const auto& c : contacts) states.push_back({c.i, c.j}, {c.xi});
+        sim.restore_contact_states(states);
+    }
+}
+
+template <class Sim>
+lubdyn::io::CheckpointRecord checkpoint_of(const Sim& sim) {
+    lubdyn::io::CheckpointRecord c{lubdyn::io::to_record(sim.configuration()), {}};
+    if constexpr (Sim::ContactLawType::tracks_history && StretchState<typename Sim::ContactState>) {
+        for (const auto& e : sim.contact_history().entries()) c.contacts.push_back({e.pair.i, e.pair.j, e.state.xi});
+    }
+    return c;
 }
 
 // dt, steps, contacts, max_overlap, then every component's observables.
@@ -104,6 +132,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     param("steady_from", json_number(steady_from), "strain");
     param("seed", std::to_string(p.seed), "-");
     param("config", json_string(p.config), "-");
+    param("checkpoint", json_string(p.checkpoint), "-");
     param("threads", std::to_string(p.threads), "-");
     param("solver", json_string(p.solver), "-");
     param("skin", json_number(p.skin), "a", true);
@@ -191,13 +220,14 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
     progress.finish(sim.strain(), sim.steps());
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     lubdyn::io::write_config(p.out / "final.conf", lubdyn::io::to_record(sim.configuration()));
+    lubdyn::io::write_checkpoint(p.out / "checkpoint.lubdyn", checkpoint_of(sim));
     write_angular(p.out / "angular.csv", angular);
     if constexpr (Sim::dim == 2) {
         write_atomically(p.out / "network.svg",
                          lubdyn::io::force_network_svg(sim.box(), sim.positions(), sim.radii(), lubdyn::pair_normal_forces_of(sim)));
     }
     write_atomically(p.out / "summary.json", summary_json(sim, p, kt, contact_law, status, wall, steady_from, avg, n, phi));
-    std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, angular.csv, final.conf)\n",
+    std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, angular.csv, final.conf, checkpoint.lubdyn)\n",
                 status.c_str(), sim.steps(), wall, p.out.string().c_str());
     return code;
 }
@@ -212,17 +242,24 @@ int run(const Params& p) {
     const double kt = p.kt < 0.0 ? 0.5 * p.kn : p.kt;
     const Lubrication<Model> lub{.delta = p.delta, .max_gap = p.max_gap};
     const MaxDisplacement control{.d_max = p.dmax};
+    const std::string source = !p.checkpoint.empty() ? p.checkpoint : (!p.config.empty() ? p.config : "generated");
     auto go = [&](auto contact, auto scheme, const char* name) {
         // Everything is validated here, before the output folder is touched.
-        if (p.solver == "direct") {
-            Simulation sim(initial_configuration<D>(p), lub, contact, scheme, control, CholmodSolver({.threads = p.threads}),
-                           SimulationOptions{.skin = p.skin});
+        io::CheckpointRecord start = starting_point<D>(p);
+        auto config = io::from_record<D>(std::move(start.config), source);
+        auto continue_run = [&](auto& sim) {
+            restore_contacts(sim, start.contacts);
             return drive(sim, p, kt, name);
+        };
+        if (p.solver == "direct") {
+            Simulation sim(std::move(config), lub, contact, scheme, control, CholmodSolver({.threads = p.threads}),
+                           SimulationOptions{.skin = p.skin});
+            return continue_run(sim);
         }
-        Simulation sim(initial_configuration<D>(p), lub, contact, scheme, control,
+        Simulation sim(std::move(config), lub, contact, scheme, control,
                        ReusedFactorization<CholmodSolver>({}, CholmodSolver({.threads = p.threads})),
                        SimulationOptions{.skin = p.skin});
-        return drive(sim, p, kt, name);
+        return continue_run(sim);
     };
     const bool pc = p.integrator == "pc";
     if (p.mu > 0.0) {

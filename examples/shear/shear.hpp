@@ -25,6 +25,7 @@ struct Params {
     double strain = 1.0;
     std::uint64_t seed = 1;
     std::string config;
+    std::string checkpoint;
     std::filesystem::path out = "shear-out";
     double every = 0.02;
     double steady_from = -1.0;  // < 0: strain/2

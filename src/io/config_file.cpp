@@ -65,12 +65,24 @@ private:
 
 }  // namespace
 
-ConfigRecord parse_config(std::istream& in, const std::string& source) {
-    Reader reader(in, source);
-    ConfigRecord record;
-    auto header = reader.expect("lubdyn-config", 1);
-    if (header[1] != "1") reader.fail("unsupported format version '" + header[1] + "' (this reader knows 1)");
+namespace {
 
+std::size_t count_of(const Reader& reader, const std::string& word, const char* what) {
+    const double n = reader.number(word, what);
+    if (n < 0.0 || n != std::floor(n) || n > static_cast<double>(std::numeric_limits<std::uint32_t>::max())) {
+        reader.fail(std::string(what) + " '" + word + "' is not a non-negative integer");
+    }
+    return static_cast<std::size_t>(n);
+}
+
+void expect_header(Reader& reader, const std::string& keyword) {
+    auto header = reader.expect(keyword, 1);
+    if (header[1] != "1") reader.fail("unsupported format version '" + header[1] + "' (this reader knows 1)");
+}
+
+// box, strain and the particles: the body shared by configurations and checkpoints.
+ConfigRecord parse_body(Reader& reader) {
+    ConfigRecord record;
     auto box = reader.expect("box", 3);
     for (int k = 0; k < 3; ++k) record.box_lengths[k] = reader.number(box[k + 1], "box length");
     if (record.box_lengths.x() <= 0.0 || record.box_lengths.y() <= 0.0) reader.fail("box Lx and Ly must be > 0");
@@ -78,12 +90,7 @@ ConfigRecord parse_config(std::istream& in, const std::string& source) {
 
     record.strain = reader.number(reader.expect("strain", 1)[1], "strain");
 
-    auto count = reader.expect("particles", 1);
-    const double n = reader.number(count[1], "particle count");
-    if (n < 0.0 || n != std::floor(n) || n > static_cast<double>(std::numeric_limits<std::uint32_t>::max())) {
-        reader.fail("particle count '" + count[1] + "' is not a non-negative integer");
-    }
-    const auto n_particles = static_cast<std::size_t>(n);
+    const std::size_t n_particles = count_of(reader, reader.expect("particles", 1)[1], "particle count");
     record.particles.position.reserve(n_particles);
     record.particles.radius.reserve(n_particles);
     std::vector<std::string> words;
@@ -101,21 +108,17 @@ ConfigRecord parse_config(std::istream& in, const std::string& source) {
         record.particles.position.push_back(r);
         record.particles.radius.push_back(radius);
     }
-    if (reader.next(words)) reader.fail("more particle lines than the " + std::to_string(n_particles) + " declared");
     return record;
 }
 
-ConfigRecord read_config(const std::filesystem::path& path) {
-    std::ifstream in(path);
-    if (!in) throw ConfigFileError(path.string() + ": cannot open for reading");
-    return parse_config(in, path.string());
+void expect_end(Reader& reader, const std::string& what) {
+    std::vector<std::string> words;
+    if (reader.next(words)) reader.fail("more " + what + " lines than declared");
 }
 
-void write_config(std::ostream& out, const ConfigRecord& record) {
+void write_body(std::ostream& out, const ConfigRecord& record) {
     out.precision(std::numeric_limits<double>::max_digits10);
-    out << "# lengths in units of the small radius a; x flow, y gradient, z vorticity\n"
-        << "lubdyn-config 1\n"
-        << "box " << record.box_lengths.x() << ' ' << record.box_lengths.y() << ' ' << record.box_lengths.z() << '\n'
+    out << "box " << record.box_lengths.x() << ' ' << record.box_lengths.y() << ' ' << record.box_lengths.z() << '\n'
         << "strain " << record.strain << '\n'
         << "particles " << record.particles.size() << '\n';
     for (std::size_t p = 0; p < record.particles.size(); ++p) {
@@ -124,19 +127,92 @@ void write_config(std::ostream& out, const ConfigRecord& record) {
     }
 }
 
-void write_config(const std::filesystem::path& path, const ConfigRecord& record) {
+template <class Write>
+void write_atomically(const std::filesystem::path& path, Write&& write) {
     std::filesystem::path temporary = path;
     temporary += ".partial";
     {
         std::ofstream out(temporary);
         if (!out) throw ConfigFileError(temporary.string() + ": cannot open for writing");
-        write_config(out, record);
+        write(out);
         out.flush();
         if (!out) throw ConfigFileError(temporary.string() + ": write failed");
     }
     std::error_code ec;
     std::filesystem::rename(temporary, path, ec);
     if (ec) throw ConfigFileError(path.string() + ": cannot replace (" + ec.message() + ")");
+}
+
+template <class Parse>
+auto read_file(const std::filesystem::path& path, Parse&& parse) {
+    std::ifstream in(path);
+    if (!in) throw ConfigFileError(path.string() + ": cannot open for reading");
+    return parse(in, path.string());
+}
+
+}  // namespace
+
+ConfigRecord parse_config(std::istream& in, const std::string& source) {
+    Reader reader(in, source);
+    expect_header(reader, "lubdyn-config");
+    ConfigRecord record = parse_body(reader);
+    expect_end(reader, "particle");
+    return record;
+}
+
+CheckpointRecord parse_checkpoint(std::istream& in, const std::string& source) {
+    Reader reader(in, source);
+    expect_header(reader, "lubdyn-checkpoint");
+    CheckpointRecord checkpoint{parse_body(reader), {}};
+    const std::size_t n_particles = checkpoint.config.particles.size();
+    const std::size_t n_contacts = count_of(reader, reader.expect("contacts", 1)[1], "contact count");
+    std::vector<std::string> words;
+    for (std::size_t c = 0; c < n_contacts; ++c) {
+        if (!reader.next(words)) reader.fail("unexpected end of file after " + std::to_string(c) + " contacts");
+        if (words.size() != 5) reader.fail("a contact line needs 'i j xi_x xi_y xi_z'");
+        ContactRecord contact;
+        contact.i = static_cast<std::uint32_t>(count_of(reader, words[0], "particle index"));
+        contact.j = static_cast<std::uint32_t>(count_of(reader, words[1], "particle index"));
+        if (!(contact.i < contact.j && contact.j < n_particles)) {
+            reader.fail("contact (" + words[0] + ", " + words[1] + ") needs i < j < " + std::to_string(n_particles));
+        }
+        if (!checkpoint.contacts.empty() && !(Pair{checkpoint.contacts.back().i, checkpoint.contacts.back().j} <
+                                              Pair{contact.i, contact.j})) {
+            reader.fail("contacts must be sorted by (i, j) without repeats");
+        }
+        for (int k = 0; k < 3; ++k) contact.xi[k] = reader.number(words[2 + k], "tangential stretch");
+        checkpoint.contacts.push_back(contact);
+    }
+    expect_end(reader, "contact");
+    return checkpoint;
+}
+
+ConfigRecord read_config(const std::filesystem::path& path) { return read_file(path, parse_config); }
+
+CheckpointRecord read_checkpoint(const std::filesystem::path& path) { return read_file(path, parse_checkpoint); }
+
+void write_config(std::ostream& out, const ConfigRecord& record) {
+    out << "# lengths in units of the small radius a; x flow, y gradient, z vorticity\n"
+        << "lubdyn-config 1\n";
+    write_body(out, record);
+}
+
+void write_checkpoint(std::ostream& out, const CheckpointRecord& checkpoint) {
+    out << "# lubdyn checkpoint: configuration and contact states (tangential stretch xi, units a)\n"
+        << "lubdyn-checkpoint 1\n";
+    write_body(out, checkpoint.config);
+    out << "contacts " << checkpoint.contacts.size() << '\n';
+    for (const auto& c : checkpoint.contacts) {
+        out << c.i << ' ' << c.j << ' ' << c.xi.x() << ' ' << c.xi.y() << ' ' << c.xi.z() << '\n';
+    }
+}
+
+void write_config(const std::filesystem::path& path, const ConfigRecord& record) {
+    write_atomically(path, [&](std::ostream& out) { write_config(out, record); });
+}
+
+void write_checkpoint(const std::filesystem::path& path, const CheckpointRecord& checkpoint) {
+    write_atomically(path, [&](std::ostream& out) { write_checkpoint(out, checkpoint); });
 }
 
 }  // namespace lubdyn::io

@@ -1,4 +1,5 @@
 #include <lubdyn/contact/contact_law.hpp>
+#include <lubdyn/io/config_file.hpp>
 #include <lubdyn/init/random_bidisperse.hpp>
 #include <lubdyn/simulation/simulation.hpp>
 
@@ -131,4 +132,40 @@ TEST_CASE("contacts: frictionless and Coulomb with mu = 0 follow the same trajec
         worst = std::max(worst, a.box().separation(a.positions()[i], b.positions()[i]).norm());
     }
     CHECK(worst < 1e-12);
+}
+
+TEST_CASE("contacts: a restart from a checkpoint continues the trajectory with its contact states", "[contact]") {
+    auto c = init::random_bidisperse<3>({.n = 70, .phi = 0.57, .seed = 9});
+    const Coulomb law{.kn = 1e4, .kt = 5e3, .mu = 0.5};
+    Simulation a(c, Lubrication<SqueezeTangential>{}, law, Euler{}, FixedStep{.dt = 2e-4});
+    for (int k = 0; k < 100; ++k) a.step();
+    // Through the checkpoint text, as a user's restart would go.
+    io::CheckpointRecord ck{io::to_record(a.configuration()), {}};
+    for (const auto& e : a.contact_history().entries()) ck.contacts.push_back({e.pair.i, e.pair.j, e.state.xi});
+    std::stringstream text;
+    io::write_checkpoint(text, ck);
+    const auto back = io::parse_checkpoint(text, "restart");
+    Simulation b(io::from_record<3>(back.config), Lubrication<SqueezeTangential>{}, law, Euler{}, FixedStep{.dt = 2e-4});
+    ContactHistory<Coulomb::State> states;
+    for (const auto& rc : back.contacts) states.push_back({rc.i, rc.j}, {rc.xi});
+    REQUIRE(states.size() > 0);
+    b.restore_contact_states(states);
+    CHECK((a.velocity() - b.velocity()).norm() < 1e-10 * a.velocity().norm());
+    for (int k = 0; k < 30; ++k) {
+        a.step();
+        b.step();
+    }
+    double worst = 0.0;
+    for (std::size_t i = 0; i < c.particles.size(); ++i) {
+        worst = std::max(worst, a.box().separation(a.positions()[i], b.positions()[i]).norm());
+    }
+    CHECK(worst < 1e-9);
+    // Without the states the tangential springs restart from zero and the motion differs.
+    Simulation fresh(io::from_record<3>(back.config), Lubrication<SqueezeTangential>{}, law, Euler{}, FixedStep{.dt = 2e-4});
+    CHECK((fresh.velocity() - b.velocity()).norm() > 1e-6 * b.velocity().norm());
+    ContactHistory<Coulomb::State> wrong;
+    wrong.push_back({0, 69}, {Vec3(1e-5, 0, 0)});
+    if (a.box().separation(a.positions()[0], a.positions()[69]).norm() > 3.0) {
+        CHECK_THROWS_WITH(fresh.restore_contact_states(wrong), Catch::Matchers::Contains("pair (0, 69)"));
+    }
 }

@@ -69,3 +69,27 @@ TEST_CASE("config file: malformed input names file and line and reason", "[io]")
     CHECK_THROWS_WITH(parse(head + "atoms 1\n"), Contains("test.conf:4") && Contains("'particles'"));
     CHECK_THROWS_WITH(io::read_config("/nonexistent/file.conf"), Contains("/nonexistent/file.conf") && Contains("cannot open"));
 }
+
+TEST_CASE("checkpoint: round trip with contact states and malformed contacts", "[io]") {
+    io::CheckpointRecord c{io::to_record(init::random_bidisperse<3>({.n = 40, .phi = 0.4, .seed = 3})), {}};
+    c.contacts = {{1, 5, Vec3(1e-5, -2.5e-6, 3.0 / 7.0 * 1e-4)}, {2, 3, Vec3::Zero()}};
+    std::stringstream text;
+    io::write_checkpoint(text, c);
+    const auto back = io::parse_checkpoint(text, "test.ckpt");
+    CHECK(back.config.particles.position == c.config.particles.position);
+    REQUIRE(back.contacts.size() == 2);
+    CHECK(back.contacts[0].xi == c.contacts[0].xi);
+    CHECK(back.contacts[1].j == 3);
+    auto parse_ck = [](const std::string& s) {
+        std::istringstream in(s);
+        return io::parse_checkpoint(in, "test.ckpt");
+    };
+    const std::string head = "lubdyn-checkpoint 1\nbox 10 10 10\nstrain 0\nparticles 2\n1 1 1 1\n4 4 4 1\n";
+    CHECK_NOTHROW(parse_ck(head + "contacts 0\n"));
+    CHECK_THROWS_WITH(parse_ck(head + "contacts 1\n1 0 0 0 0\n"), Contains("test.ckpt:8") && Contains("i < j"));
+    CHECK_THROWS_WITH(parse_ck(head + "contacts 1\n0 2 0 0 0\n"), Contains("i < j < 2"));
+    CHECK_THROWS_WITH(parse_ck(head + "contacts 1\n0 1 0 0\n"), Contains("xi_x xi_y xi_z"));
+    CHECK_THROWS_WITH(parse_ck(head + "contacts 2\n0 1 0 0 0\n"), Contains("end of file"));
+    CHECK_THROWS_WITH(parse_ck(head), Contains("'contacts'"));
+    CHECK_THROWS_WITH(parse_ck("lubdyn-config 1\n"), Contains("lubdyn-checkpoint"));
+}

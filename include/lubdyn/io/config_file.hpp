@@ -12,11 +12,13 @@
 #pragma once
 
 #include <lubdyn/init/particles.hpp>
+#include <lubdyn/neighbors/pair.hpp>
 
 #include <filesystem>
 #include <iosfwd>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace lubdyn::io {
 
@@ -52,6 +54,29 @@ template <int D>
 ConfigRecord to_record(const Configuration<D>& config) {
     return {config.box.lengths(), config.box.strain(), config.particles};
 }
+
+/// \brief One contact's state in a checkpoint: the pair and its tangential stretch ξ_t (a).
+struct ContactRecord {
+    std::uint32_t i = 0, j = 0;
+    Vec3 xi = Vec3::Zero();
+};
+
+/// \brief A configuration with the contact states, for an exact restart. Format
+/// `lubdyn-checkpoint 1`: the header, the `box`, `strain`, `particles` lines of the
+/// configuration format, then `contacts M` and M lines `i j xi_x xi_y xi_z`, sorted by (i, j).
+struct CheckpointRecord {
+    ConfigRecord config;
+    std::vector<ContactRecord> contacts;
+};
+
+/// \brief Parses a checkpoint; `source` names it in error messages.
+CheckpointRecord parse_checkpoint(std::istream& in, const std::string& source);
+/// \brief Reads a checkpoint file. \throws ConfigFileError
+CheckpointRecord read_checkpoint(const std::filesystem::path& path);
+/// \brief Writes a checkpoint with round-trip precision.
+void write_checkpoint(std::ostream& out, const CheckpointRecord& checkpoint);
+/// \brief Writes a checkpoint file atomically. \throws ConfigFileError
+void write_checkpoint(const std::filesystem::path& path, const CheckpointRecord& checkpoint);
 
 /// \brief A configuration from a record, positions wrapped into the box.
 /// \throws ConfigFileError if the record's dimension is not D.

@@ -139,6 +139,30 @@ public:
     /// \brief The largest non-affine particle speed and contact sliding speed, which set Δt.
     double max_speed() const { return current_motion().max_speed; }
 
+    /// \brief Replaces the contact states, for a restart from a checkpoint: each touching pair
+    /// takes its state from `states` or starts unstretched, and the velocities are solved again.
+    /// \throws InvalidParameter for a state of a pair that is not touching.
+    void restore_contact_states(const ContactHistory<ContactState>& states)
+        requires(C::tracks_history)
+    {
+        ContactHistory<ContactState> next;
+        std::size_t used = 0;
+        for_each_touching([&](const Pair& p, const PairGeometry&) {
+            const ContactState* s = states.find(p);
+            used += s != nullptr;
+            next.push_back(p, s ? *s : ContactState{});
+        });
+        if (used != states.size()) {
+            for (const auto& e : states.entries()) {
+                require_parameter(next.find(e.pair) != nullptr,
+                                  "contact state of pair (" + std::to_string(e.pair.i) + ", " + std::to_string(e.pair.j) + ")",
+                                  "given", "only for touching pairs");
+            }
+        }
+        history_ = std::move(next);
+        solve();
+    }
+
     // --- stepping --------------------------------------------------------------------------
     /// \brief One step of at most `max_dt`; returns Δt.
     /// \throws NumericalError if the velocities stop being finite.
