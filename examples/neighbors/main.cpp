@@ -1,10 +1,11 @@
 // lubdyn-neighbors: generate a bidisperse configuration and print its pair statistics.
-//   lubdyn-neighbors [dim=3] [n=1000] [phi=0.56] [seed=1] [out=neighbors.conf]
+//   lubdyn-neighbors [--dim 3] [--n 1000] [--phi 0.56] [--seed 1] [--out neighbors.conf]
 #include <lubdyn/lubdyn.hpp>
+
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 
 namespace {
@@ -44,15 +45,21 @@ int run(std::size_t n, double phi, std::uint64_t seed, const std::string& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    int dim = 3;
+    std::size_t n = 1000;
+    double phi = 0.56;
+    std::uint64_t seed = 1;
+    std::string out = "neighbors.conf";
+    CLI::App app{"lubdyn-neighbors: generate a bidisperse configuration and print its pair statistics"};
+    app.option_defaults()->always_capture_default();
+    app.add_option("--dim", dim, "2 (monolayer) or 3")->check(CLI::IsMember({2, 3}));
+    app.add_option("--n", n, "number of particles");
+    app.add_option("--phi", phi, "volume (3D) or area (2D) fraction");
+    app.add_option("--seed", seed, "random seed");
+    app.add_option("--out", out, "configuration file to write");
+    CLI11_PARSE(app, argc, argv);
     try {
-        const int dim = argc > 1 ? std::atoi(argv[1]) : 3;
-        const std::size_t n = argc > 2 ? std::strtoul(argv[2], nullptr, 10) : 1000;
-        const double phi = argc > 3 ? std::atof(argv[3]) : 0.56;
-        const std::uint64_t seed = argc > 4 ? std::strtoull(argv[4], nullptr, 10) : 1;
-        const std::string out = argc > 5 ? argv[5] : "neighbors.conf";
-        if (dim == 2) return run<2>(n, phi, seed, out);
-        if (dim == 3) return run<3>(n, phi, seed, out);
-        std::fprintf(stderr, "lubdyn-neighbors: invalid parameter 'dim' = %d: allowed 2 or 3\n", dim);
+        return dim == 2 ? run<2>(n, phi, seed, out) : run<3>(n, phi, seed, out);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "lubdyn-neighbors: %s\n", e.what());
     }

@@ -28,7 +28,7 @@ template <class T>
 void require_parameter(bool ok, std::string_view name, const T& value, std::string_view allowed) {
     if (ok) return;
     std::ostringstream msg;
-    msg.precision(17);
+    msg.precision(12);
     msg << "invalid parameter '" << name << "' = " << value << ": allowed " << allowed;
     throw InvalidParameter(msg.str());
 }
@@ -48,7 +48,7 @@ inline void require_in_range(std::string_view name, double value, double lo, dou
                              bool closed_below = false) {
     const bool above = closed_below ? value >= lo : value > lo;
     std::ostringstream range;
-    range.precision(17);
+    range.precision(12);
     range << (closed_below ? "[" : "(") << lo << ", " << hi << "]";
     require_parameter(std::isfinite(value) && above && value <= hi, name, value, range.str());
 }
