@@ -152,3 +152,33 @@ TEST_CASE("pair views: per-pair N1 contributions add up to the reduced N1", "[st
     CHECK(compression_angle(Vec3(1, 1, 0).normalized()) == Approx(0.5 * std::numbers::pi));
     CHECK(compression_angle(Vec3(-1, 1, 0).normalized()) == Approx(0.0).margin(1e-15));
 }
+
+TEST_CASE("symmetry: a half-turn about the vorticity axis maps the sheared state onto itself", "[stress]") {
+    // (x, y, z) → (L_x − x, L_y − y, z) leaves simple shear and the Lees–Edwards images
+    // unchanged, so velocities turn with it (U_x, U_y, Ω_x, Ω_y change sign) and the stress
+    // (a tensor even under the half-turn) keeps its flow-plane components and N₁, N₂.
+    auto c = init::random_bidisperse<3>({.n = 70, .phi = 0.57, .seed = 21, .strain = 0.37});
+    const Coulomb law{.kn = 1e4, .kt = 5e3, .mu = 0.5};
+    Simulation a(c, Lubrication<SqueezeTangential>{}, law, Euler{}, FixedStep{.dt = 2e-4});
+    for (int k = 0; k < 60; ++k) a.step();
+    auto turned = a.configuration();
+    const Vec3 L = turned.box.lengths();
+    for (auto& r : turned.particles.position) r = turned.box.wrap(Vec3(L.x() - r.x(), L.y() - r.y(), r.z()));
+    Simulation b(turned, Lubrication<SqueezeTangential>{}, law, Euler{}, FixedStep{.dt = 2e-4});
+    ContactHistory<Coulomb::State> states;
+    for (const auto& e : a.contact_history().entries()) {
+        states.push_back(e.pair, {Vec3(-e.state.xi.x(), -e.state.xi.y(), e.state.xi.z())});
+    }
+    b.restore_contact_states(states);
+    const Eigen::VectorXd va = a.velocity(), vb = b.velocity();
+    const Eigen::Matrix<double, 6, 1> flip = (Eigen::Matrix<double, 6, 1>() << -1, -1, 1, -1, -1, 1).finished();
+    double worst = 0.0;
+    for (std::size_t i = 0; i < c.particles.size(); ++i) {
+        worst = std::max(worst, (vb.segment<6>(6 * i) - flip.cwiseProduct(va.segment<6>(6 * i))).norm());
+    }
+    CHECK(worst < 1e-9 * va.norm());
+    const Mat3 sa = stress_of(a).total(), sb = stress_of(b).total();
+    CHECK(sb.topLeftCorner<2, 2>().isApprox(sa.topLeftCorner<2, 2>(), 1e-9));
+    CHECK(sb(2, 2) == Approx(sa(2, 2)).epsilon(1e-9));
+    CHECK(rheology(sb).N1 == Approx(rheology(sa).N1).epsilon(1e-8));
+}
