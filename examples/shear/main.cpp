@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
     app.add_option("--volume-ratio", p.volume_ratio, "total volume of large/small particles");
     app.add_option("--mu", p.mu, "friction coefficient; 0 selects the frictionless law");
     app.add_option("--kn", p.kn, "normal contact stiffness, units k0");
-    app.add_option("--kt", p.kt, "tangential contact stiffness, units k0 (default kn/2)");
+    app.add_option("--kt", p.kt, "tangential contact stiffness, units k0")->default_str("kn/2");
     app.add_option("--delta", p.delta, "lubrication regularization delta (reduced gap)");
     app.add_option("--max-gap", p.max_gap, "lubrication range xi_max (reduced gap)");
     app.add_option("--dmax", p.dmax, "largest displacement per step, units a");
@@ -37,7 +37,8 @@ int main(int argc, char** argv) {
         ->excludes(config);
     app.add_option("--out", p.out, "output folder");
     app.add_option("--every", p.every, "output interval in strain");
-    app.add_option("--steady-from", p.steady_from, "strain where steady-state averages start (default strain/2)");
+    app.add_option("--steady-from", p.steady_from, "strain (from the start) where steady-state averages begin")
+        ->default_str("strain/2");
     app.add_option("--threads", p.threads, "threads for the sparse Cholesky (OpenMP and OpenBLAS)");
     app.add_option("--solver", p.solver,
                    "reuse: PCG preconditioned with an earlier Cholesky factor (relative residual 1e-10); "
