@@ -11,10 +11,12 @@ lubdyn_benchmark(bench_foundation
   SOURCES neighbors/bench_pair_list.cpp init/bench_random_bidisperse.cpp
   LIBS lubdyn::lubdyn)
 
-lubdyn_benchmark(bench_hydro
-  SOURCES hydro/bench_assembly.cpp solver/bench_cholmod.cpp
-  LIBS lubdyn::lubdyn lubdyn::cholmod)
+if(TARGET lubdyn::cholmod)
+  lubdyn_benchmark(bench_hydro
+    SOURCES hydro/bench_assembly.cpp solver/bench_cholmod.cpp
+    LIBS lubdyn::lubdyn lubdyn::cholmod)
 
-lubdyn_benchmark(bench_simulation
-  SOURCES simulation/bench_step.cpp
-  LIBS lubdyn::lubdyn lubdyn::cholmod)
+  lubdyn_benchmark(bench_simulation
+    SOURCES simulation/bench_step.cpp
+    LIBS lubdyn::lubdyn lubdyn::cholmod)
+endif()

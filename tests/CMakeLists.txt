@@ -20,14 +20,22 @@ lubdyn_test_executable(test_foundation
 include(header_check.cmake)
 include(consumer/consumers.cmake)
 
-lubdyn_test_executable(test_hydro
-  SOURCES hydro/test_lubrication.cpp hydro/test_pair_operators.cpp hydro/test_assembly.cpp
-          solver/test_velocity_solver.cpp solver/test_reused_factorization.cpp
-  LIBS lubdyn::lubdyn lubdyn::cholmod)
+# The physics tests compare against CHOLMOD and use it; a build without SuiteSparse runs the rest.
+if(TARGET lubdyn::cholmod)
+  lubdyn_test_executable(test_hydro
+    SOURCES hydro/test_lubrication.cpp hydro/test_pair_operators.cpp hydro/test_assembly.cpp
+            solver/test_velocity_solver.cpp solver/test_reused_factorization.cpp
+    LIBS lubdyn::lubdyn lubdyn::cholmod)
 
-lubdyn_test_executable(test_dynamics
-  SOURCES contact/test_contact_law.cpp integrate/test_integrators.cpp
-  LIBS lubdyn::lubdyn lubdyn::cholmod lubdyn::io)
+  lubdyn_test_executable(test_dynamics
+    SOURCES contact/test_contact_law.cpp integrate/test_integrators.cpp
+    LIBS lubdyn::lubdyn lubdyn::cholmod lubdyn::io)
+
+
+  lubdyn_test_executable(test_stress
+    SOURCES stress/test_stress.cpp stress/test_averaging.cpp
+    LIBS lubdyn::lubdyn lubdyn::cholmod)
+endif()
 
 # A policy that breaks its concept fails to compile, with a message that names the concept.
 add_executable(bad_contact_law EXCLUDE_FROM_ALL compile_fail/bad_contact_law.cpp)
@@ -41,9 +49,6 @@ if(TARGET lubdyn-shear)
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/shear_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/drivers/shear_cli.cmake)
 endif()
 
-lubdyn_test_executable(test_stress
-  SOURCES stress/test_stress.cpp stress/test_averaging.cpp
-  LIBS lubdyn::lubdyn lubdyn::cholmod)
 
 if(TARGET lubdyn-fit)
   add_test(NAME ensemble_fit COMMAND ${CMAKE_COMMAND} -DENSEMBLE=${PROJECT_SOURCE_DIR}/scripts/lubdyn-ensemble
