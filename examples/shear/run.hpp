@@ -206,6 +206,8 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
             }
             write_row(csv, sim.strain(), sim.time(), now);
             snapshot_pairs();
+            // A run killed outright loses at most one output interval.
+            lubdyn::io::write_checkpoint(p.out / "checkpoint.lubdyn", checkpoint_of(sim));
             if (stop_requested()) {
                 status = "interrupted at strain " + std::to_string(sim.strain());
                 code = 130;
