@@ -28,7 +28,7 @@ if(TARGET lubdyn::cholmod)
     LIBS lubdyn::lubdyn lubdyn::cholmod)
 
   lubdyn_test_executable(test_dynamics
-    SOURCES contact/test_contact_law.cpp integrate/test_integrators.cpp
+    SOURCES contact/test_contact_law.cpp integrate/test_integrators.cpp integrate/test_implicit_contacts.cpp
     LIBS lubdyn::lubdyn lubdyn::cholmod lubdyn::io)
 
 

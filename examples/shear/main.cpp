@@ -26,8 +26,9 @@ int main(int argc, char** argv) {
     app.add_option("--delta", p.delta, "lubrication regularization delta (reduced gap)");
     app.add_option("--max-gap", p.max_gap, "lubrication range xi_max (reduced gap)");
     app.add_option("--dmax", p.dmax, "largest displacement per step, units a");
-    app.add_option("--integrator", p.integrator, "euler or pc (mid-point predictor-corrector)")
-        ->check(CLI::IsMember({"euler", "pc"}));
+    app.add_option("--integrator", p.integrator,
+                   "euler, pc (mid-point predictor-corrector) or implicit (Euler with linearly implicit contact springs)")
+        ->check(CLI::IsMember({"euler", "pc", "implicit"}));
     app.add_option("--lubrication", p.lubrication, "squeeze or tangential")->check(CLI::IsMember({"squeeze", "tangential"}));
     app.add_option("--strain", p.strain, "total strain to run");
     app.add_option("--seed", p.seed, "random seed of the initial configuration");

@@ -263,13 +263,13 @@ int run(const Params& p) {
                        SimulationOptions{.skin = p.skin});
         return continue_run(sim);
     };
-    const bool pc = p.integrator == "pc";
-    if (p.mu > 0.0) {
-        const Coulomb c{.kn = p.kn, .kt = kt, .mu = p.mu};
-        return pc ? go(c, PredictorCorrector{}, "coulomb") : go(c, Euler{}, "coulomb");
-    }
-    const Frictionless f{.kn = p.kn};
-    return pc ? go(f, PredictorCorrector{}, "frictionless") : go(f, Euler{}, "frictionless");
+    auto with_scheme = [&](auto contact, const char* name) {
+        if (p.integrator == "pc") return go(contact, PredictorCorrector{}, name);
+        if (p.integrator == "implicit") return go(contact, LinearlyImplicitEuler{}, name);
+        return go(contact, Euler{}, name);
+    };
+    if (p.mu > 0.0) return with_scheme(Coulomb{.kn = p.kn, .kt = kt, .mu = p.mu}, "coulomb");
+    return with_scheme(Frictionless{.kn = p.kn}, "frictionless");
 }
 
 }  // namespace shear

@@ -37,10 +37,11 @@ cholmod_sparse header(const SymmetricCsc& a) {
 }  // namespace
 
 struct CholmodSolver::Impl {
+    Options options;
     cholmod_common common{};
     cholmod_factor* factor = nullptr;
 
-    explicit Impl(Options options) {
+    explicit Impl(Options opts) : options(opts) {
         cholmod_start(&common);
         common.supernodal = options.supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
         common.final_ll = 1;
@@ -64,6 +65,7 @@ struct CholmodSolver::Impl {
 
 CholmodSolver::CholmodSolver() : CholmodSolver(Options{}) {}
 CholmodSolver::CholmodSolver(Options options) : impl_(std::make_unique<Impl>(options)) {}
+CholmodSolver::CholmodSolver(const CholmodSolver& other) : CholmodSolver(other.impl_->options) {}
 CholmodSolver::~CholmodSolver() = default;
 CholmodSolver::CholmodSolver(CholmodSolver&&) noexcept = default;
 CholmodSolver& CholmodSolver::operator=(CholmodSolver&&) noexcept = default;

@@ -77,11 +77,11 @@ TEST_CASE("contacts: frictionless law has no state and no tangential force", "[c
     }
 }
 
-TEST_CASE("contacts: Coulomb bound holds after every step and history lives and dies with the contact",
-          "[contact]") {
+TEMPLATE_TEST_CASE("contacts: Coulomb bound holds after every step and history lives and dies with the contact",
+                   "[contact]", Euler, LinearlyImplicitEuler) {
     auto c = init::random_bidisperse<3>({.n = 70, .phi = 0.57, .seed = 5});
     const Coulomb law{.kn = 1e4, .kt = 5e3, .mu = 0.3};
-    Simulation sim(c, Lubrication<SqueezeTangential>{}, law, Euler{}, MaxDisplacement{.d_max = 1e-3});
+    Simulation sim(c, Lubrication<SqueezeTangential>{}, law, TestType{}, MaxDisplacement{.d_max = 1e-3});
     std::map<std::uint64_t, Vec3> before;
     sim.for_each_contact([&](const Pair& p, const PairGeometry&, const Coulomb::State& s) { before[p.key()] = s.xi; });
     std::size_t sliding = 0, new_contacts = 0, opened = 0, kept_through_rebuild = 0;
@@ -117,10 +117,12 @@ TEST_CASE("contacts: Coulomb bound holds after every step and history lives and 
     CHECK(kept_through_rebuild > 0);
 }
 
-TEST_CASE("contacts: frictionless and Coulomb with mu = 0 follow the same trajectory", "[contact]") {
+TEMPLATE_TEST_CASE("contacts: frictionless and Coulomb with mu = 0 follow the same trajectory", "[contact]", Euler,
+                   LinearlyImplicitEuler) {
     auto c = init::random_bidisperse<3>({.n = 60, .phi = 0.56, .seed = 6});
-    Simulation a(c, Lubrication<SqueezeTangential>{}, Frictionless{.kn = 1e4}, Euler{}, MaxDisplacement{});
-    Simulation b(c, Lubrication<SqueezeTangential>{}, Coulomb{.kn = 1e4, .kt = 5e3, .mu = 0.0}, Euler{}, MaxDisplacement{});
+    Simulation a(c, Lubrication<SqueezeTangential>{}, Frictionless{.kn = 1e4}, TestType{}, MaxDisplacement{});
+    Simulation b(c, Lubrication<SqueezeTangential>{}, Coulomb{.kn = 1e4, .kt = 5e3, .mu = 0.0}, TestType{},
+                 MaxDisplacement{});
     for (int k = 0; k < 150; ++k) {
         a.step();
         b.step();

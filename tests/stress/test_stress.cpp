@@ -14,24 +14,26 @@ using namespace lubdyn;
 
 namespace {
 
-template <class Law, class Model = SqueezeTangential>
-auto sheared(std::uint64_t seed, Law law, int steps = 150) {
+template <class Law, class Model = SqueezeTangential, class Scheme = Euler>
+auto sheared(std::uint64_t seed, Law law, int steps = 150, Scheme scheme = {}) {
     auto c = init::random_bidisperse<3>({.n = 70, .phi = 0.57, .seed = seed});
-    Simulation sim(c, Lubrication<Model>{}, law, Euler{}, MaxDisplacement{.d_max = 1e-3});
+    Simulation sim(c, Lubrication<Model>{}, law, scheme, MaxDisplacement{.d_max = 1e-3});
     for (int k = 0; k < steps; ++k) sim.step();
     return sim;
 }
 
 }  // namespace
 
-TEST_CASE("stress: components sum to the stress computed from the undivided velocity", "[stress]") {
-    const auto sim = sheared(1, Coulomb{.kn = 1e4, .kt = 5e3, .mu = 0.5});
+TEMPLATE_TEST_CASE("stress: components sum to the stress computed from the undivided velocity", "[stress]", Euler,
+                   LinearlyImplicitEuler) {
+    const auto sim = sheared(1, Coulomb{.kn = 1e4, .kt = 5e3, .mu = 0.5}, 150, TestType{});
     const StressComponents split = stress_of(sim);
-    // The same state with V = V_H + V_C put in one piece: no split at all.
+    // The same state with V = V_H + V_C put in one piece: no split at all (the spring force is
+    // the one the velocities balance, with implicit springs the force at the end of the step).
     const Eigen::VectorXd zero = Eigen::VectorXd::Zero(sim.velocity().size());
     const StressComponents whole = compute_stress(sim.lubrication(), sim.box(), sim.positions(), sim.radii(), sim.pairs(),
                                                   sim.velocity(), zero, [&](const Pair& p, const PairGeometry& g) {
-        return sim.contact_force(g, *sim.contact_history().find(p));
+        return sim.spring_force(p, g);
     });
     const Mat3 total = split.total();
     CHECK((total - whole.total()).norm() < 1e-10 * total.norm());

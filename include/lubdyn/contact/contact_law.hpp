@@ -3,6 +3,7 @@
 /// section 4), with the contract stated as a concept.
 #pragma once
 
+#include <lubdyn/contact/contact_stiffness.hpp>
 #include <lubdyn/core/error.hpp>
 #include <lubdyn/neighbors/pair_geometry.hpp>
 
@@ -20,14 +21,19 @@ struct ContactForce {
     Vec3 total() const { return normal + tangential; }
 };
 
-/// \brief A contact law: a per-contact state type, the force for a geometry and state, and
-/// the next state after a step (given the tangential sliding displacement at the contact
+/// \brief A contact law: a per-contact state type, the force for a geometry and state, the
+/// springs that resist the contact's motion in that state (for linearly implicit contacts),
+/// and the next state after a step (given the tangential sliding displacement at the contact
 /// point over that step, and the geometry at its end). `tracks_history` says whether the
 /// state carries anything; a law without history keeps no per-contact storage.
+/// `has_tangential_spring()` says whether sliding moves the state, and so whether the sliding
+/// velocities count in the step (MODEL.md section 6).
 template <class L>
 concept ContactLaw = std::regular<typename L::State> &&
     requires(const L law, const PairGeometry& g, const typename L::State& s, const Vec3& slide) {
         { law.force(g, s) } -> std::same_as<ContactForce>;
+        { law.stiffness(g, s) } -> std::same_as<ContactStiffness>;
+        { law.has_tangential_spring() } -> std::convertible_to<bool>;
         { law.next_state(g, s, slide) } -> std::same_as<typename L::State>;
         { L::tracks_history } -> std::convertible_to<bool>;
         law.validate();
@@ -43,10 +49,12 @@ struct Frictionless {
     double kn = 1e5;  ///< normal stiffness, units k₀ = 6πη₀aγ̇
 
     void validate() const { require_positive("kn", kn); }
+    static constexpr bool has_tangential_spring() { return false; }
 
     ContactForce force(const PairGeometry& g, const State&) const {
         return {-kn * 0.5 * (g.ai + g.aj) * (-g.gap) * g.n, Vec3::Zero()};
     }
+    ContactStiffness stiffness(const PairGeometry& g, const State&) const { return {kn * 0.5 * (g.ai + g.aj), 0.0}; }
     State next_state(const PairGeometry&, const State&, const Vec3&) const { return {}; }
 };
 
@@ -70,10 +78,22 @@ struct Coulomb {
         require_positive("kt", kt);
         require_non_negative("mu", mu);
     }
+    /// With μ = 0 the stretch is held at zero: the contact is frictionless.
+    bool has_tangential_spring() const { return mu > 0.0; }
 
     ContactForce force(const PairGeometry& g, const State& s) const {
         const double abar = 0.5 * (g.ai + g.aj);
         return {-kn * abar * (-g.gap) * g.n, kt * abar * s.xi};
+    }
+
+    /// A contact sticks while its stretch is inside the Coulomb bound; one on the bound
+    /// slides freely along its stretch, keeping |F_t| = μ F_n, while sliding across it turns
+    /// the force with stiffness k_t ā.
+    ContactStiffness stiffness(const PairGeometry& g, const State& s) const {
+        const double abar = 0.5 * (g.ai + g.aj), length = s.xi.norm();
+        if (!has_tangential_spring()) return {kn * abar, 0.0};
+        const bool sticks = length < (1.0 - 1e-9) * sliding_stretch(g);
+        return {kn * abar, kt * abar, sticks || length == 0.0 ? Vec3(Vec3::Zero()) : Vec3(s.xi / length)};
     }
 
     State next_state(const PairGeometry& g, const State& s, const Vec3& slide) const {
@@ -83,10 +103,13 @@ struct Coulomb {
         xi -= xi.dot(g.n) * g.n;
         if (const double in_plane = xi.norm(); in_plane > 0.0) xi *= length / in_plane;
         // Coulomb bound: slide onto |k_t ā ξ| = μ k_n ā δ_n.
-        const double bound = mu * kn * (-g.gap) / kt;
+        const double bound = sliding_stretch(g);
         if (const double l = xi.norm(); l > bound) xi *= bound / l;
         return {xi};
     }
+
+    /// The stretch |ξ_t| at the Coulomb bound, μ k_n δ_n / k_t (units a).
+    double sliding_stretch(const PairGeometry& g) const { return mu * kn * (-g.gap) / kt; }
 };
 
 static_assert(ContactLaw<Frictionless>);

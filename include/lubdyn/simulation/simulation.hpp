@@ -27,9 +27,12 @@ struct SimulationOptions {
 /// The state is always consistent: positions, contact states, spring forces and the
 /// velocities solved for them belong to the same instant. The velocity relative to the
 /// imposed flow is split by what drives it, V = V_H + V_C, with V_H = R_FU⁻¹ (R_FE : E∞) and
-/// V_C = R_FU⁻¹ F_C from one factorization (MODEL.md section 7). A step takes Δt from the
-/// step control, moves the particles and the Lees–Edwards offset, commits the contact
-/// states, then solves at the new positions. Observers (any callables taking the
+/// V_C = R_FU⁻¹ F_C (MODEL.md section 7). With explicit springs F_C is the springs' force and
+/// one factorization serves both; with linearly implicit springs (MODEL.md section 6) V solves
+/// (R_FU + h K_C) V = R_FE:E∞ + F_C − h K_C U∞, and F_C is the springs' force at the end of
+/// the step, F_C(x) − h K_C U, which R_FU V_C balances. A step takes Δt from the step
+/// control (and the scheme), moves the particles and the Lees–Edwards offset, commits the
+/// contact states, then solves at the new positions. Observers (any callables taking the
 /// simulation) run after each step; the simulation itself does no I/O.
 ///
 /// Units: lengths a, time 1/γ̇ (so time and strain coincide), velocities aγ̇, forces
@@ -47,13 +50,15 @@ public:
 
     /// \throws InvalidParameter for a bad parameter or particle (non-finite position,
     /// non-positive radius), naming it.
-    Simulation(Configuration<D> config, Lubrication<M> lubrication, C contact, Scheme, Control control,
+    Simulation(Configuration<D> config, Lubrication<M> lubrication, C contact, Scheme scheme, Control control,
                S solver = S{}, SimulationOptions options = {})
-        : config_(std::move(config)), contact_(contact), control_(control),
+        : config_(std::move(config)), contact_(contact), scheme_(scheme), control_(control),
           pairs_({.max_gap = lubrication.max_gap, .skin = options.skin}),
           solver_(lubrication, std::move(solver)) {
         contact_.validate();
+        if constexpr (requires(const Scheme& sc) { sc.validate(); }) scheme_.validate();
         control_.validate();
+        solved_dt_ = control_.time_step(0.0);  // the longest step the control allows
         const auto& p = config_.particles;
         require_parameter(p.position.size() == p.radius.size() && p.size() > 0, "particles", p.size(),
                           "at least one, with as many radii as positions");
@@ -89,9 +94,13 @@ public:
     /// \brief V_C = R_FU⁻¹ F_C, the motion driven by the contact springs.
     const Eigen::VectorXd& velocity_contact() const { return v_contact_; }
     /// \brief V = U − U∞ = V_H + V_C.
-    Eigen::VectorXd velocity() const { return v_hydro_ + v_contact_; }
-    /// \brief Spring forces and torques F_C on each particle (dofs per particle, units F₀).
+    const Eigen::VectorXd& velocity() const { return v_; }
+    /// \brief Spring forces and torques F_C on each particle that the velocities balance,
+    /// R_FU V_C = F_C (dofs per particle, units F₀): with implicit springs, at the end of the step.
     const Eigen::VectorXd& contact_force() const { return f_contact_; }
+    /// \brief The step h the current velocities were solved for (linearly implicit springs),
+    /// the step planned from the previous state (units 1/γ̇).
+    double solved_dt() const { return solved_dt_; }
 
     double strain() const { return config_.box.strain(); }
     double time() const { return time_; }
@@ -119,8 +128,24 @@ public:
         for_each_touching([&](const Pair& p, const PairGeometry& g) { f(p, g, state_of(p)); });
     }
 
-    /// \brief The contact's force on i (spring only; the dashpot is the lubrication).
+    /// \brief The contact's force on i for a state (spring only; the dashpot is the lubrication).
     ContactForce contact_force(const PairGeometry& g, const ContactState& s) const { return contact_.force(g, s); }
+
+    /// \brief The spring force on i of a touching pair that the current velocities balance:
+    /// the law's force in the pair's state, and with linearly implicit springs its change over
+    /// the step, −h K_C U (the force at the end of the step, to first order).
+    ContactForce spring_force(const Pair& p, const PairGeometry& g) const {
+        const ContactState s = state_of(p);
+        ContactForce f = contact_.force(g, s);
+        if constexpr (Scheme::implicit_contacts) {
+            const PairVector u = imposed_pair_velocity<D>(g) + pair_velocity_relative_to_flow<D>(v_, p.i, p.j);
+            const Vec3 df = -solved_dt_ * (contact_stiffness_matrix(g, contact_.stiffness(g, s)) * u).template head<3>();
+            const Vec3 dfn = df.dot(g.n) * g.n;
+            f.normal += dfn;
+            f.tangential += df - dfn;
+        }
+        return f;
+    }
 
     /// \brief Number of touching pairs.
     std::size_t contact_count() const {
@@ -168,14 +193,16 @@ public:
     /// \throws NumericalError if the velocities stop being finite.
     double step(double max_dt = std::numeric_limits<double>::infinity()) {
         const Motion start = current_motion();
-        const double dt = std::min(control_.time_step(start.max_speed), max_dt);
+        const StepPlan plan = scheme_.plan(control_.time_step(start.max_speed), solved_dt_);
+        const double dt = std::min(plan.dt, max_dt);
         if (!(dt > 0.0) || !std::isfinite(dt)) {
             throw NumericalError("time step is not a positive finite number (dt = " + std::to_string(dt) + ")");
         }
         // A failed step leaves the state as it was before the step.
         const Configuration<D> start_config = config_;
         const ContactHistory<ContactState> start_history = history_;
-        const Eigen::VectorXd start_vh = v_hydro_, start_vc = v_contact_, start_fc = f_contact_;
+        const Eigen::VectorXd start_v = v_, start_vh = v_hydro_, start_vc = v_contact_, start_fc = f_contact_;
+        const double start_solved_dt = solved_dt_;
         try {
             if constexpr (Scheme::stages == 2) {
                 advance(start, 0.5 * dt, start_history);
@@ -193,10 +220,13 @@ public:
             } else {
                 advance(start, dt, start_history);
             }
+            solved_dt_ = plan.next_solved_dt;
             solve();
         } catch (...) {
             config_ = start_config;
             history_ = start_history;
+            solved_dt_ = start_solved_dt;
+            v_ = start_v;
             v_hydro_ = start_vh;
             v_contact_ = start_vc;
             f_contact_ = start_fc;
@@ -238,9 +268,16 @@ private:
 
     template <class F>
     void for_each_touching(F&& f) const {
-        for (const Pair& p : pairs_.pairs()) {
-            const PairGeometry g = pair_geometry(config_.box, positions(), radii(), p);
-            if (g.in_contact()) f(p, g);
+        for_each_touching_indexed([&](std::size_t, const Pair& p, const PairGeometry& g) { f(p, g); });
+    }
+
+    // Also passes the pair's index in the pair list (and so in R_FU's pattern).
+    template <class F>
+    void for_each_touching_indexed(F&& f) const {
+        const auto pairs = pairs_.pairs();
+        for (std::size_t k = 0; k < pairs.size(); ++k) {
+            const PairGeometry g = pair_geometry(config_.box, positions(), radii(), pairs[k]);
+            if (g.in_contact()) f(k, pairs[k], g);
         }
     }
 
@@ -254,7 +291,7 @@ private:
     Motion current_motion() const {
         ScopedTimer t(contact_time_);
         Motion m;
-        const Eigen::VectorXd v = velocity();
+        const Eigen::VectorXd& v = v_;
         const std::size_t n = config_.particles.size();
         m.velocity.resize(n);
         for (std::size_t i = 0; i < n; ++i) {
@@ -262,13 +299,18 @@ private:
             m.velocity[i] = config_.box.affine_velocity(config_.particles.position[i]) + u;
             m.max_speed = std::max(m.max_speed, u.norm());
         }
-        const Vec3 omega_flow = shear_angular_velocity();
-        for_each_touching([&](const Pair& p, const PairGeometry& g) {
-            const Vec3 du = translational_part<D>(v, p.j) - translational_part<D>(v, p.i) + LeesEdwardsBox<D>::affine_velocity_difference(g.r);
-            const Vec3 s = sliding_velocity(g, du, omega_flow + angular_part<D>(v, p.i), omega_flow + angular_part<D>(v, p.j));
-            m.slide.emplace_back(p, s);
-            m.max_speed = std::max(m.max_speed, s.norm());
-        });
+        // Only a tangential spring has a state that sliding moves, so only it needs the sliding
+        // velocities, and only then do they count in Δt (MODEL.md section 6).
+        if (contact_.has_tangential_spring()) {
+            const Vec3 omega_flow = shear_angular_velocity();
+            for_each_touching([&](const Pair& p, const PairGeometry& g) {
+                const Vec3 du = translational_part<D>(v, p.j) - translational_part<D>(v, p.i) +
+                                LeesEdwardsBox<D>::affine_velocity_difference(g.r);
+                const Vec3 s = sliding_velocity(g, du, omega_flow + angular_part<D>(v, p.i), omega_flow + angular_part<D>(v, p.j));
+                m.slide.emplace_back(p, s);
+                m.max_speed = std::max(m.max_speed, s.norm());
+            });
+        }
         return m;
     }
 
@@ -301,7 +343,7 @@ private:
         }
     }
 
-    // Spring forces at the current state, then V_H and V_C from one factorization.
+    // Spring forces at the current state, then V_H and V_C.
     void solve() {
         const std::size_t n = config_.particles.size();
         {
@@ -317,16 +359,64 @@ private:
             });
         }
         solver_.update(config_.box, positions(), radii(), pairs_.pairs());
-        Eigen::MatrixXd rhs(static_cast<Eigen::Index>(n * dofs), 2);
-        rhs.col(0) = solver_.strain_force();
-        rhs.col(1) = f_contact_;
-        solver_.solve(rhs);
-        if (!rhs.allFinite()) {
+        if constexpr (Scheme::implicit_contacts) {
+            solve_implicit();
+        } else {
+            // One factorization of R_FU for both right-hand sides.
+            Eigen::MatrixXd rhs(static_cast<Eigen::Index>(n * dofs), 2);
+            rhs.col(0) = solver_.strain_force();
+            rhs.col(1) = f_contact_;
+            solver_.solve(rhs);
+            v_hydro_ = rhs.col(0);
+            v_contact_ = rhs.col(1);
+            v_ = v_hydro_ + v_contact_;
+        }
+        if (!v_.allFinite() || !v_hydro_.allFinite()) {
             throw NumericalError("velocities are not finite at strain " + std::to_string(strain()) + " after " +
                                  std::to_string(steps_) + " steps");
         }
-        v_hydro_ = rhs.col(0);
-        v_contact_ = rhs.col(1);
+    }
+
+    // Linearly implicit springs over the step h = solved_dt_: V from R_FU + h K_C, V_H from
+    // R_FU, and F_C becomes the spring force at the end of the step, F_C(x) − h K_C U, so that
+    // R_FU V_C = F_C with V_C = V − V_H (the implicit term is a contact force).
+    void solve_implicit() {
+        std::vector<std::pair<std::size_t, PairMatrix>> springs;  // pair index, h K_C
+        Eigen::VectorXd rhs_contact = f_contact_;                  // F_C − h K_C U∞
+        {
+            ScopedTimer t(contact_time_);
+            for_each_touching_indexed([&](std::size_t k, const Pair& p, const PairGeometry& g) {
+                const PairMatrix hK = solved_dt_ * contact_stiffness_matrix(g, contact_.stiffness(g, state_of(p)));
+                add(rhs_contact, p, -hK * imposed_pair_velocity<D>(g));
+                springs.emplace_back(k, hK);
+            });
+        }
+        const auto pairs = pairs_.pairs();
+        solver_.update_augmented(config_.box, positions(), radii(), pairs, [&](ResistanceMatrix<D>& A) {
+            for (const auto& [k, hK] : springs) {
+                A.add_diagonal(pairs[k].i, restrict_block<D>(hK.template topLeftCorner<6, 6>()));
+                A.add_diagonal(pairs[k].j, restrict_block<D>(hK.template bottomRightCorner<6, 6>()));
+                A.add_pair(k, restrict_block<D>(hK.template topRightCorner<6, 6>()));
+            }
+        });
+        Eigen::MatrixXd v = solver_.strain_force() + rhs_contact;
+        solver_.solve_augmented(v);
+        Eigen::MatrixXd vh = solver_.strain_force();
+        solver_.solve(vh);
+        v_ = v.col(0);
+        v_hydro_ = vh.col(0);
+        v_contact_ = v_ - v_hydro_;
+        ScopedTimer t(contact_time_);
+        f_contact_ = rhs_contact;
+        for (const auto& [k, hK] : springs) {
+            add(f_contact_, pairs[k], -hK * pair_velocity_relative_to_flow<D>(v_, pairs[k].i, pairs[k].j));
+        }
+    }
+
+    // Adds a pair's generalized forces (F_i, T_i, F_j, T_j) to a dofs-per-particle vector.
+    static void add(Eigen::VectorXd& f, const Pair& p, const PairVector& ft) {
+        add(f, p.i, ft.head<3>(), ft.segment<3>(3));
+        add(f, p.j, ft.segment<3>(6), ft.tail<3>());
     }
 
     static void add(Eigen::VectorXd& f, std::size_t i, const Vec3& force, const Vec3& torque) {
@@ -338,11 +428,13 @@ private:
 
     Configuration<D> config_;
     C contact_;
+    Scheme scheme_;
     Control control_;
     PairList<D> pairs_;
     VelocitySolver<D, M, S> solver_;
     ContactHistory<ContactState> history_;
-    Eigen::VectorXd v_hydro_, v_contact_, f_contact_;
+    Eigen::VectorXd v_, v_hydro_, v_contact_, f_contact_;
+    double solved_dt_ = 0.0;  // h of linearly implicit springs
     double time_ = 0.0;
     double last_dt_ = 0.0;
     mutable double neighbor_time_ = 0.0, contact_time_ = 0.0;

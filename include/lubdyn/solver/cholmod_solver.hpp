@@ -23,6 +23,9 @@ public:
     CholmodSolver();
     explicit CholmodSolver(Options options);
     ~CholmodSolver();
+    /// \brief A solver with the same options and no analysis or factor yet.
+    CholmodSolver(const CholmodSolver& other);
+    CholmodSolver& operator=(const CholmodSolver&) = delete;
     CholmodSolver(CholmodSolver&&) noexcept;
     CholmodSolver& operator=(CholmodSolver&&) noexcept;
 

@@ -16,6 +16,13 @@ namespace lubdyn {
 /// on the pivots D, so a failure names its column.
 class EigenCholesky {
 public:
+    EigenCholesky() = default;
+    /// \brief A solver with no analysis or factor yet.
+    EigenCholesky(const EigenCholesky&) {}
+    EigenCholesky& operator=(const EigenCholesky&) = delete;
+    EigenCholesky(EigenCholesky&&) noexcept = default;
+    EigenCholesky& operator=(EigenCholesky&&) noexcept = default;
+
     void analyze(const SymmetricCsc& a) { ldlt_->analyzePattern(view(a)); }
 
     void factorize(const SymmetricCsc& a) {

@@ -23,9 +23,10 @@ public:
 
 /// \brief A solver policy: a symbolic `analyze` for a pattern, a numeric `factorize` for its
 /// values (throws NotPositiveDefinite), and `solve`, which overwrites the right-hand sides (one
-/// per column) with the solutions and may be called many times per factorization.
+/// per column) with the solutions and may be called many times per factorization. A copy is
+/// a solver with the same options for another matrix (it need not carry the factor along).
 template <class S>
-concept LinearSolver = requires(S s, const SymmetricCsc& a, Eigen::MatrixXd& b) {
+concept LinearSolver = std::copy_constructible<S> && requires(S s, const SymmetricCsc& a, Eigen::MatrixXd& b) {
     s.analyze(a);
     s.factorize(a);
     s.solve(b);

@@ -31,7 +31,7 @@ public:
     static constexpr int dofs = Dim<D>::dofs;
 
     explicit VelocitySolver(Lubrication<M> lubrication = {}, S solver = S{})
-        : lub_(lubrication), solver_(std::move(solver)) {
+        : lub_(lubrication), solver_(std::move(solver)), augmented_solver_(solver_) {
         lub_.validate();
     }
 
@@ -44,25 +44,34 @@ public:
             ScopedTimer t(times_.assembly);
             assemble_resistance(lub_, box, positions, radii, pairs, shear_rate_of_strain(), R_, strain_force_);
         }
-        if (R_.pattern_version() != analysed_version_) {
-            ScopedTimer t(times_.analysis);
-            solver_.analyze(R_.csc());
-            analysed_version_ = R_.pattern_version();
-            ++analyses_;
+        factorize(solver_, R_, analysed_version_, box, positions, radii, pairs);
+    }
+
+    /// \brief Factorizes R_FU + A for the configuration of the last `update`, where `add(A)`
+    /// adds blocks to A, which holds R_FU on entry (the same pattern): the matrix of a linearly
+    /// implicit step, R_FU + h K_C. It has a solver of its own (a copy of the one given), so
+    /// R_FU keeps its factor.
+    template <class AddBlocks>
+    void update_augmented(const LeesEdwardsBox<D>& box, std::span<const Vec3> positions,
+                          std::span<const double> radii, std::span<const Pair> pairs, AddBlocks&& add) {
+        {
+            ScopedTimer t(times_.assembly);
+            augmented_ = R_;
+            add(augmented_);
         }
-        try {
-            ScopedTimer t(times_.factorization);
-            solver_.factorize(R_.csc());
-        } catch (const NotPositiveDefinite& e) {
-            throw NumericalError(describe_failure(e.column / dofs, box, positions, radii, pairs));
-        }
-        ++factorizations_;
+        factorize(augmented_solver_, augmented_, augmented_analysed_version_, box, positions, radii, pairs);
     }
 
     /// \brief Overwrites each column of `rhs` with R_FU⁻¹ rhs.
     void solve(Eigen::MatrixXd& rhs) const {
         ScopedTimer t(times_.solve);
         solver_.solve(rhs);
+    }
+
+    /// \brief Overwrites each column of `rhs` with (R_FU + A)⁻¹ rhs, A from `update_augmented`.
+    void solve_augmented(Eigen::MatrixXd& rhs) const {
+        ScopedTimer t(times_.solve);
+        augmented_solver_.solve(rhs);
     }
 
     /// \brief V = R_FU⁻¹ (R_FE : E∞ + external); `external` may be empty (no external forces).
@@ -75,6 +84,8 @@ public:
 
     const Eigen::VectorXd& strain_force() const { return strain_force_; }
     const ResistanceMatrix<D>& resistance() const { return R_; }
+    /// \brief R_FU + A of the last `update_augmented`.
+    const ResistanceMatrix<D>& augmented_resistance() const { return augmented_; }
     const Lubrication<M>& lubrication() const { return lub_; }
     const S& linear_solver() const { return solver_; }
     std::size_t analyses() const { return analyses_; }
@@ -83,6 +94,24 @@ public:
     const PhaseTimes& times() const { return times_; }
 
 private:
+    // Symbolic analysis when the pattern changed since the last one, then the numeric factor.
+    void factorize(S& solver, const ResistanceMatrix<D>& A, std::uint64_t& analysed_version, const LeesEdwardsBox<D>& box,
+                   std::span<const Vec3> positions, std::span<const double> radii, std::span<const Pair> pairs) {
+        if (A.pattern_version() != analysed_version) {
+            ScopedTimer t(times_.analysis);
+            solver.analyze(A.csc());
+            analysed_version = A.pattern_version();
+            ++analyses_;
+        }
+        try {
+            ScopedTimer t(times_.factorization);
+            solver.factorize(A.csc());
+        } catch (const NotPositiveDefinite& e) {
+            throw NumericalError(describe_failure(e.column / dofs, box, positions, radii, pairs));
+        }
+        ++factorizations_;
+    }
+
     std::string describe_failure(std::size_t particle, const LeesEdwardsBox<D>& box, std::span<const Vec3> x,
                                  std::span<const double> a, std::span<const Pair> pairs) const {
         std::ostringstream msg;
@@ -101,9 +130,10 @@ private:
 
     Lubrication<M> lub_;
     mutable S solver_;  // solving updates a solver's caches
-    ResistanceMatrix<D> R_;
+    mutable S augmented_solver_;
+    ResistanceMatrix<D> R_, augmented_;
     Eigen::VectorXd strain_force_;
-    std::uint64_t analysed_version_ = 0;
+    std::uint64_t analysed_version_ = 0, augmented_analysed_version_ = 0;
     std::size_t analyses_ = 0;
     std::size_t factorizations_ = 0;
     mutable PhaseTimes times_;

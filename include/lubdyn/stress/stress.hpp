@@ -100,16 +100,11 @@ StressComponents compute_stress(const Lubrication<M>& lub, const LeesEdwardsBox<
     return s;
 }
 
-/// \brief The spring force on i of a touching pair of a simulation's state, as a callable
-/// `(pair, geometry) -> ContactForce` (any type with the accessors of `Simulation`).
+/// \brief The spring force on i of a touching pair that a simulation's velocities balance,
+/// as a callable `(pair, geometry) -> ContactForce` (any type with `Simulation::spring_force`).
 template <class Sim>
 auto contact_forces_of(const Sim& sim) {
-    return [&sim](const Pair& p, const PairGeometry& g) {
-        if constexpr (Sim::ContactLawType::tracks_history) {
-            if (const auto* st = sim.contact_history().find(p)) return sim.contact_force(g, *st);
-        }
-        return sim.contact_force(g, typename Sim::ContactState{});
-    };
+    return [&sim](const Pair& p, const PairGeometry& g) { return sim.spring_force(p, g); };
 }
 
 /// \brief The stress of a simulation's current state.
