@@ -69,3 +69,18 @@ function(expect_continues name)
 endfunction()
 expect_continues(continued --config ${out}/final.conf)
 expect_continues(resumed --checkpoint ${out}/checkpoint.lubdyn)
+
+# Every integrator runs from the command line and is recorded in the summary; an unknown one
+# is refused by name.
+expect_rejected(integrator --integrator backward)
+foreach(integrator euler pc implicit)
+  execute_process(COMMAND ${SHEAR} --n 60 --phi 0.5 --strain 0.002 --every 0.002 --integrator ${integrator}
+                  --out ${WORK}/scheme-${integrator} --quiet RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "--integrator ${integrator} failed with ${rc}")
+  endif()
+  file(READ ${WORK}/scheme-${integrator}/summary.json summary)
+  if(NOT summary MATCHES "\"integrator\": {\"value\": \"${integrator}\"")
+    message(FATAL_ERROR "summary.json does not record integrator ${integrator}")
+  endif()
+endforeach()
