@@ -55,3 +55,9 @@ if(TARGET lubdyn-fit)
            -DFIT=$<TARGET_FILE:lubdyn-fit> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/ensemble_fit
            -P ${CMAKE_CURRENT_SOURCE_DIR}/drivers/ensemble_fit.cmake)
 endif()
+
+if(TARGET lubdyn-shear)
+  add_test(NAME precision_tool
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_precision.py
+                   ${PROJECT_BINARY_DIR}/examples/precision/lubdyn-precision ${CMAKE_CURRENT_BINARY_DIR}/precision)
+endif()

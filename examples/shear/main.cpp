@@ -42,9 +42,10 @@ int main(int argc, char** argv) {
         ->default_str("strain/2");
     app.add_option("--threads", p.threads, "threads for the sparse Cholesky (OpenMP and OpenBLAS)");
     app.add_option("--solver", p.solver,
-                   "reuse: PCG preconditioned with an earlier Cholesky factor (relative residual 1e-10); "
+                   "reuse: PCG preconditioned with an earlier Cholesky factor (relative residual --tolerance); "
                    "direct: a fresh Cholesky factorization every solve")
         ->check(CLI::IsMember({"reuse", "direct"}));
+    app.add_option("--tolerance", p.tolerance, "relative residual of the PCG solves of --solver reuse, in (0, 1e-3]");
     app.add_option("--skin", p.skin, "neighbour-list skin, units a");
     app.add_flag("--pair-snapshots", p.pair_snapshots, "write per-pair normal forces and N1 contributions at each output");
     app.add_flag("--quiet", p.quiet, "no progress line");

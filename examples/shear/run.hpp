@@ -135,6 +135,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     param("checkpoint", json_string(p.checkpoint), "-");
     param("threads", std::to_string(p.threads), "-");
     param("solver", json_string(p.solver), "-");
+    param("tolerance", json_number(p.solver == "reuse" ? p.tolerance : std::nan("")), "relative residual");
     param("skin", json_number(p.skin), "a", true);
     j << "  },\n  \"units\": {\"length\": \"a (small radius)\", \"time\": \"1/gammadot\", \"stress\": \"eta0 gammadot\", "
          "\"force\": \"F0 = 6 pi eta0 a^2 gammadot\"},\n";
@@ -259,7 +260,7 @@ int run(const Params& p) {
             return continue_run(sim);
         }
         Simulation sim(std::move(config), lub, contact, scheme, control,
-                       ReusedFactorization<CholmodSolver>({}, CholmodSolver({.threads = p.threads})),
+                       ReusedFactorization<CholmodSolver>({.tolerance = p.tolerance}, CholmodSolver({.threads = p.threads})),
                        SimulationOptions{.skin = p.skin});
         return continue_run(sim);
     };

@@ -31,6 +31,7 @@ struct Params {
     double steady_from = -1.0;  // < 0: strain/2
     int threads = 1;
     std::string solver = "reuse";
+    double tolerance = 1e-10;  // PCG relative residual of --solver reuse
     double skin = 0.3;
     bool pair_snapshots = false;
     bool quiet = false;
