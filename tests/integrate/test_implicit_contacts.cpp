@@ -188,6 +188,28 @@ TEST_CASE("implicit contacts: the velocities solve the implicit system and split
     CHECK(relative(g, f) < 1e-10);
 }
 
+TEST_CASE("implicit contacts: a 2D monolayer solves the restricted implicit system", "[implicit]") {
+    auto c = init::random_bidisperse<2>({.n = 60, .phi = 0.78, .seed = 24});
+    const Coulomb law{.kn = 1e5, .kt = 5e4, .mu = 1.0};
+    Simulation sim(c, Lubrication<SqueezeTangential>{}, law, LinearlyImplicitEuler{}, MaxDisplacement{.d_max = 2e-3});
+    for (int k = 0; k < 80; ++k) {
+        sim.step();
+        sim.for_each_contact([&](const Pair&, const PairGeometry& g, const Coulomb::State& s) {
+            const ContactForce f = law.force(g, s);
+            REQUIRE(f.tangential.norm() <= law.mu * f.normal.norm() * (1 + 1e-12) + 1e-300);
+        });
+    }
+    REQUIRE(sim.contact_count() > 10);
+    const auto& vs = sim.velocity_solver();
+    auto relative = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).norm() / b.norm(); };
+    CHECK(relative(vs.resistance().multiply(sim.velocity_hydro()), vs.strain_force()) < 1e-9);
+    CHECK(relative(vs.resistance().multiply(sim.velocity_contact()), sim.contact_force()) < 1e-9);
+    // The implicit matrix is R_FU plus the springs' stiffness in (U_x, U_y, Ω_z) only.
+    const Eigen::MatrixXd added = vs.augmented_resistance().dense() - vs.resistance().dense();
+    CHECK(added.rows() == 3 * 60);
+    CHECK(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(added).eigenvalues().minCoeff() > -1e-9 * added.norm());
+}
+
 TEST_CASE("implicit contacts: a spring pressed against its dashpot relaxes at the exact rate", "[implicit]") {
     const double kn = 1e5, overlap = 1e-3, delta = Lubrication<SqueezeTangential>{}.delta;
     const double lambda = normal_rate(kn, delta), tau = 1.0 / lambda;
