@@ -135,16 +135,10 @@ public:
     /// the law's force in the pair's state, and with linearly implicit springs its change over
     /// the step, −h K_C U (the force at the end of the step, to first order).
     ContactForce spring_force(const Pair& p, const PairGeometry& g) const {
-        const ContactState s = state_of(p);
-        ContactForce f = contact_.force(g, s);
         if constexpr (Scheme::implicit_contacts) {
-            const PairVector u = imposed_pair_velocity<D>(g) + pair_velocity_relative_to_flow<D>(v_, p.i, p.j);
-            const Vec3 df = -solved_dt_ * (contact_stiffness_matrix(g, contact_.stiffness(g, s)) * u).template head<3>();
-            const Vec3 dfn = df.dot(g.n) * g.n;
-            f.normal += dfn;
-            f.tangential += df - dfn;
+            if (const ContactForce* f = end_of_step_forces_.find(p)) return *f;  // from the solve
         }
-        return f;
+        return contact_.force(g, state_of(p));
     }
 
     /// \brief Number of touching pairs.
@@ -203,6 +197,7 @@ public:
         const ContactHistory<ContactState> start_history = history_;
         const Eigen::VectorXd start_v = v_, start_vh = v_hydro_, start_vc = v_contact_, start_fc = f_contact_;
         const double start_solved_dt = solved_dt_;
+        const ContactHistory<ContactForce> start_end_of_step_forces = end_of_step_forces_;
         try {
             if constexpr (Scheme::stages == 2) {
                 advance(start, 0.5 * dt, start_history);
@@ -226,6 +221,7 @@ public:
             config_ = start_config;
             history_ = start_history;
             solved_dt_ = start_solved_dt;
+            end_of_step_forces_ = start_end_of_step_forces;
             v_ = start_v;
             v_hydro_ = start_vh;
             v_contact_ = start_vc;
@@ -379,24 +375,32 @@ private:
 
     // Linearly implicit springs over the step h = solved_dt_: V from R_FU + h K_C, V_H from
     // R_FU, and F_C becomes the spring force at the end of the step, F_C(x) − h K_C U, so that
-    // R_FU V_C = F_C with V_C = V − V_H (the implicit term is a contact force).
+    // R_FU V_C = F_C with V_C = V − V_H (the implicit term is a contact force). Each pair's part
+    // of it is kept for the stress.
     void solve_implicit() {
-        std::vector<std::pair<std::size_t, PairMatrix>> springs;  // pair index, h K_C
-        Eigen::VectorXd rhs_contact = f_contact_;                  // F_C − h K_C U∞
+        struct Spring {
+            std::size_t k;  // index in the pair list and R_FU's pattern
+            PairGeometry g;
+            ContactForce f;  // the law's force in the pair's state
+            PairMatrix hK;
+        };
+        std::vector<Spring> springs;
+        Eigen::VectorXd rhs_contact = f_contact_;  // F_C − h K_C U∞
         {
             ScopedTimer t(contact_time_);
             for_each_touching_indexed([&](std::size_t k, const Pair& p, const PairGeometry& g) {
-                const PairMatrix hK = solved_dt_ * contact_stiffness_matrix(g, contact_.stiffness(g, state_of(p)));
+                const ContactState s = state_of(p);
+                const PairMatrix hK = solved_dt_ * contact_stiffness_matrix(g, contact_.stiffness(g, s));
                 add(rhs_contact, p, -hK * imposed_pair_velocity<D>(g));
-                springs.emplace_back(k, hK);
+                springs.push_back({k, g, contact_.force(g, s), hK});
             });
         }
         const auto pairs = pairs_.pairs();
         solver_.update_augmented(config_.box, positions(), radii(), pairs, [&](ResistanceMatrix<D>& A) {
-            for (const auto& [k, hK] : springs) {
-                A.add_diagonal(pairs[k].i, restrict_block<D>(hK.template topLeftCorner<6, 6>()));
-                A.add_diagonal(pairs[k].j, restrict_block<D>(hK.template bottomRightCorner<6, 6>()));
-                A.add_pair(k, restrict_block<D>(hK.template topRightCorner<6, 6>()));
+            for (const Spring& sp : springs) {
+                A.add_diagonal(pairs[sp.k].i, restrict_block<D>(sp.hK.template topLeftCorner<6, 6>()));
+                A.add_diagonal(pairs[sp.k].j, restrict_block<D>(sp.hK.template bottomRightCorner<6, 6>()));
+                A.add_pair(sp.k, restrict_block<D>(sp.hK.template topRightCorner<6, 6>()));
             }
         });
         Eigen::MatrixXd v = solver_.strain_force() + rhs_contact;
@@ -407,9 +411,13 @@ private:
         v_hydro_ = vh.col(0);
         v_contact_ = v_ - v_hydro_;
         ScopedTimer t(contact_time_);
-        f_contact_ = rhs_contact;
-        for (const auto& [k, hK] : springs) {
-            add(f_contact_, pairs[k], -hK * pair_velocity_relative_to_flow<D>(v_, pairs[k].i, pairs[k].j));
+        end_of_step_forces_.clear();
+        for (const Spring& sp : springs) {
+            const Pair& p = pairs[sp.k];
+            const PairVector df = -sp.hK * (imposed_pair_velocity<D>(sp.g) + pair_velocity_relative_to_flow<D>(v_, p.i, p.j));
+            add(f_contact_, p, df);
+            const Vec3 dfn = df.head<3>().dot(sp.g.n) * sp.g.n;
+            end_of_step_forces_.push_back(p, {sp.f.normal + dfn, sp.f.tangential + df.head<3>() - dfn});
         }
     }
 
@@ -434,7 +442,8 @@ private:
     VelocitySolver<D, M, S> solver_;
     ContactHistory<ContactState> history_;
     Eigen::VectorXd v_, v_hydro_, v_contact_, f_contact_;
-    double solved_dt_ = 0.0;  // h of linearly implicit springs
+    double solved_dt_ = 0.0;                            // h of linearly implicit springs
+    ContactHistory<ContactForce> end_of_step_forces_;  // their F_C − h K_C U, pair by pair
     double time_ = 0.0;
     double last_dt_ = 0.0;
     mutable double neighbor_time_ = 0.0, contact_time_ = 0.0;
