@@ -17,22 +17,23 @@ struct StepPlan {
     double next_solved_dt;
 };
 
+/// \brief What the schemes with explicit springs share: they take the step the control asks for.
+struct ExplicitSprings {
+    static constexpr bool implicit_contacts = false;
+    static StepPlan plan(double dt, double /*solved_with*/) { return {dt, dt}; }
+};
+
 /// \brief Explicit Euler: one velocity solve per step (the reference code's choice for
 /// non-Brownian runs); first order.
-struct Euler {
+struct Euler : ExplicitSprings {
     static constexpr int stages = 1;
-    static constexpr bool implicit_contacts = false;
-    /// The step the control asks for is taken as it is.
-    static StepPlan plan(double dt, double /*solved_with*/) { return {dt, dt}; }
 };
 
 /// \brief Two-stage explicit mid-point predictor–corrector: predict half a step with the
 /// velocities at the start, solve there, take the whole step with the mid-point velocities;
 /// second order, two velocity solves per step.
-struct PredictorCorrector {
+struct PredictorCorrector : ExplicitSprings {
     static constexpr int stages = 2;
-    static constexpr bool implicit_contacts = false;
-    static StepPlan plan(double dt, double /*solved_with*/) { return {dt, dt}; }
 };
 
 /// \brief Euler with linearly implicit contact springs (MODEL.md section 6): the springs are
