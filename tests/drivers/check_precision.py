@@ -73,7 +73,27 @@ def main():
         path = os.path.join(work, f"work_precision.{ext}")
         if not os.path.isfile(path) or os.path.getsize(path) < 1000:
             fail(f"{path} missing or empty")
-    print(f"check_precision: {len(rows)} rows, plots written")
+    # From a steady state on disk: no warm-up, the whole strain averaged; a checkpoint per seed.
+    again = work + "_checkpoint"
+    shutil.rmtree(again, ignore_errors=True)
+    start = os.path.join(work, "runs", "warmup_seed1", "checkpoint.lubdyn")
+    base = [tool, "--mu", "0", "--max-gap", "1", "--strain", "0.1", "--window", "0.02", "--every", "0.005",
+            "--integrators", "euler", "--dmax", "2e-3,1e-3", "--solvers", "direct", "--out", again, "--quiet", "--no-plot"]
+    bad = subprocess.run(base + ["--seeds", "1,2", "--checkpoint", start], capture_output=True, text=True)
+    if bad.returncode == 0 or "one per seed" not in bad.stderr:
+        fail(f"two seeds with one checkpoint were not refused: {bad.stderr}")
+    subprocess.run(base + ["--checkpoint", start], check=True)
+    if os.path.exists(os.path.join(again, "runs", "warmup_seed1")):
+        fail("a warm-up ran although a checkpoint was given")
+    with open(os.path.join(again, "summary.json")) as f:
+        s2 = json.load(f)
+    if s2["scene"]["checkpoint"] != [start] or s2["scene"]["steady_from"] != 0:
+        fail(f"summary does not record the checkpoint start: {s2['scene']}")
+    with open(os.path.join(again, "work_precision.csv")) as f:
+        bias = [r for r in csv.DictReader(f) if r["kind"] == "bias"]
+    if len(bias) != 2 * 4 or not all(math.isfinite(float(r["value"])) for r in bias):
+        fail(f"bias rows from the checkpoint start: {bias}")
+    print(f"check_precision: {len(rows)} rows, plots written; the checkpoint start works")
 
 
 if __name__ == "__main__":
