@@ -50,6 +50,12 @@ if(TARGET lubdyn-shear)
 endif()
 
 
+if(TARGET lubdyn-shear)
+  add_test(NAME shear_restart
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_restart.py $<TARGET_FILE:lubdyn-shear>
+                   ${CMAKE_CURRENT_BINARY_DIR}/shear_restart)
+endif()
+
 if(TARGET lubdyn-fit)
   add_test(NAME ensemble_fit COMMAND ${CMAKE_COMMAND} -DENSEMBLE=${PROJECT_SOURCE_DIR}/scripts/lubdyn-ensemble
            -DFIT=$<TARGET_FILE:lubdyn-fit> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/ensemble_fit

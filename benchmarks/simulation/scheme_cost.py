@@ -42,7 +42,8 @@ def main():
     print(f"{'integrator':<10} {'d_max':>8} {'steps/strain':>13} {'ms/step':>8} {'wall s/strain':>14} {'max overlap':>12}")
     for integrator, dmax in runs:
         folder = os.path.join(out, f"{integrator}_{dmax:g}")
-        cmd = [args.shear, "--checkpoint", args.checkpoint, "--mu", str(args.mu), "--kn", str(args.kn),
+        # --force: the k_n study starts every stiffness from the same (softer) steady state.
+        cmd = [args.shear, "--checkpoint", args.checkpoint, "--force", "--mu", str(args.mu), "--kn", str(args.kn),
                "--integrator", integrator, "--dmax", str(dmax), "--strain", str(args.strain),
                "--every", str(args.strain / 4), "--quiet", "--out", folder]
         subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL)

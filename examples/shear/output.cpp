@@ -115,13 +115,15 @@ void Progress::finish(double strain, std::size_t steps) {
 
 namespace shear {
 
-std::atomic<bool>& stop_requested() {
-    static std::atomic<bool> flag{false};
-    return flag;
-}
+namespace {
+std::atomic<int> stop_signal_number{0};
+}  // namespace
+
+int stop_signal() { return stop_signal_number.load(); }
+bool stop_requested() { return stop_signal() != 0; }
 
 void install_signal_handlers() {
-    auto handler = [](int) { stop_requested() = true; };
+    auto handler = [](int signal) { stop_signal_number = signal; };
     std::signal(SIGINT, handler);
     std::signal(SIGTERM, handler);
 }

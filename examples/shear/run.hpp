@@ -13,16 +13,55 @@
 #include <lubdyn/solver/cholmod_solver.hpp>
 #include <lubdyn/solver/reused_factorization.hpp>
 
-#include <atomic>
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
 namespace shear {
 
-/// Set by SIGINT/SIGTERM: the run stops after the current step and writes its files.
-std::atomic<bool>& stop_requested();
+/// SIGINT/SIGTERM set these: the run stops after the current step, writes its files and exits
+/// with 128 + the signal's number (130, 143).
+int stop_signal();
+bool stop_requested();
 void install_signal_handlers();
+
+// The parameters that decide the dynamics, as a checkpoint stores them; the physics ones must
+// match when a run resumes (unless --force), the numerical ones may change.
+inline bool is_physics_parameter(const std::string& name) {
+    for (const char* q : {"dim", "lubrication", "delta", "max_gap", "contact_law", "mu", "kn", "kt"}) {
+        if (name == q) return true;
+    }
+    return false;
+}
+
+inline std::vector<lubdyn::io::ParameterRecord> run_parameters(const Params& p, double kt, const std::string& contact_law) {
+    return {{"dim", std::to_string(p.dim)},       {"lubrication", p.lubrication},
+            {"delta", json_number(p.delta)},      {"max_gap", json_number(p.max_gap)},
+            {"contact_law", contact_law},         {"mu", json_number(p.mu)},
+            {"kn", json_number(p.kn)},            {"kt", json_number(contact_law == "coulomb" ? kt : 0.0)},
+            {"integrator", p.integrator},         {"dmax", json_number(p.dmax)},
+            {"solver", p.solver},                 {"tolerance", json_number(p.tolerance)},
+            {"skin", json_number(p.skin)},        {"threads", std::to_string(p.threads)}};
+}
+
+// Refuses to resume with other physics than the checkpoint's run had (unless forced) and
+// notes what else changed. Checkpoints of format 1 carry no parameters and are not checked.
+inline void check_resume(const Params& p, const std::vector<lubdyn::io::ParameterRecord>& stored,
+                         const std::vector<lubdyn::io::ParameterRecord>& now) {
+    for (const auto& q : now) {
+        auto it = std::find_if(stored.begin(), stored.end(), [&](const auto& s) { return s.name == q.name; });
+        if (it == stored.end() || it->value == q.value) continue;
+        const std::string what = q.name + " " + q.value + " (the checkpoint's run had " + it->value + ")";
+        if (is_physics_parameter(q.name) && !p.force) {
+            throw std::runtime_error(p.checkpoint + ": resuming with " + what +
+                                     " changes the physics; pass --force to start from this state anyway");
+        }
+        std::fprintf(stderr, "lubdyn-shear: note: resuming with %s\n", what.c_str());
+    }
+}
 
 // The starting point: a checkpoint (configuration and contact states), a configuration
 // file, or a generated configuration.
@@ -33,6 +72,19 @@ lubdyn::io::CheckpointRecord starting_point(const Params& p) {
     return {lubdyn::io::to_record(lubdyn::init::random_bidisperse<D>(
                 {.n = p.n, .phi = p.phi, .size_ratio = p.size_ratio, .volume_ratio = p.volume_ratio, .seed = p.seed})),
             {}};
+}
+
+// Positions outside the box are wrapped into it; say so, since a file from elsewhere may
+// mean something else by them.
+inline void note_wrapped_positions(const lubdyn::io::ConfigRecord& c, const std::string& source) {
+    std::size_t outside = 0;
+    for (const auto& r : c.particles.position) {
+        for (int k = 0; k < c.dimension(); ++k) outside += (r[k] < 0.0 || r[k] >= c.box_lengths[k]) ? 1 : 0;
+    }
+    if (outside > 0) {
+        std::fprintf(stderr, "lubdyn-shear: note: %s: %zu coordinates lie outside the box [0, L) and are wrapped into it\n",
+                     source.c_str(), outside);
+    }
 }
 
 // Contact laws whose state is a tangential stretch go into and out of checkpoints.
@@ -51,8 +103,11 @@ void restore_contacts(Sim& sim, const std::vector<lubdyn::io::ContactRecord>& co
 }
 
 template <class Sim>
-lubdyn::io::CheckpointRecord checkpoint_of(const Sim& sim) {
-    lubdyn::io::CheckpointRecord c{lubdyn::io::to_record(sim.configuration()), {}};
+lubdyn::io::CheckpointRecord checkpoint_of(const Sim& sim, const std::vector<lubdyn::io::ParameterRecord>& parameters) {
+    const lubdyn::RunClock k = sim.clock();
+    lubdyn::io::CheckpointRecord c{lubdyn::io::to_record(sim.configuration()), {},
+                                   lubdyn::io::ClockRecord{k.time, k.steps, k.last_dt, k.solved_dt, sim.box().offset()},
+                                   parameters};
     if constexpr (Sim::ContactLawType::tracks_history && StretchState<typename Sim::ContactState>) {
         for (const auto& e : sim.contact_history().entries()) c.contacts.push_back({e.pair.i, e.pair.j, e.state.xi});
     }
@@ -77,6 +132,26 @@ inline void write_row(std::ofstream& csv, double strain, double time, const std:
     for (double v : values) csv << ',' << json_number(v);
     csv << '\n';
     csv.flush();
+    if (!csv) throw std::runtime_error("rheology.csv: write failed (" + std::string(std::strerror(errno)) + ")");
+}
+
+// The output folder exists and takes files, checked before the run starts.
+inline void require_writable(const std::filesystem::path& out) {
+    std::error_code ec;
+    std::filesystem::create_directories(out, ec);
+    bool ok = !ec && std::filesystem::is_directory(out);
+    if (ok) {
+        const std::filesystem::path probe = out / ".lubdyn-write-test";
+        {
+            std::ofstream f(probe);
+            f << "ok\n";
+            f.flush();
+            ok = static_cast<bool>(f);
+        }
+        std::error_code ignored;
+        std::filesystem::remove(probe, ignored);
+    }
+    if (!ok) throw std::runtime_error("--out " + out.string() + ": cannot write there" + (ec ? " (" + ec.message() + ")" : ""));
 }
 
 inline void write_pairs(const std::filesystem::path& path, const std::vector<lubdyn::PairNormalForce>& pairs) {
@@ -106,7 +181,7 @@ inline void write_angular(const std::filesystem::path& path, const lubdyn::Angul
 template <class Sim>
 std::string summary_json(const Sim& sim, const Params& p, double kt, const std::string& contact_law,
                          const std::string& status, double wall, double steady_from, const lubdyn::SteadyAverager& avg,
-                         std::size_t n_particles, double phi) {
+                         std::size_t n_particles, double phi, std::size_t run_steps) {
     std::ostringstream j;
     auto param = [&](const char* name, const std::string& value, const char* unit, bool last = false) {
         j << "    " << json_string(name) << ": {\"value\": " << value << ", \"unit\": " << json_string(unit) << "}"
@@ -139,9 +214,10 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     param("skin", json_number(p.skin), "a", true);
     j << "  },\n  \"units\": {\"length\": \"a (small radius)\", \"time\": \"1/gammadot\", \"stress\": \"eta0 gammadot\", "
          "\"force\": \"F0 = 6 pi eta0 a^2 gammadot\"},\n";
-    j << "  \"wall_time_s\": " << json_number(wall) << ",\n  \"steps\": " << sim.steps()
-      << ",\n  \"final_strain\": " << json_number(sim.strain()) << ",\n  \"neighbor_builds\": " << sim.neighbor_builds()
-      << ",\n  \"steps_per_second\": " << json_number(wall > 0 ? static_cast<double>(sim.steps()) / wall : std::nan(""))
+    j << "  \"wall_time_s\": " << json_number(wall) << ",\n  \"steps\": " << run_steps << ",\n  \"total_steps\": " << sim.steps()
+      << ",\n  \"final_strain\": " << json_number(sim.strain()) << ",\n  \"time\": " << json_number(sim.time())
+      << ",\n  \"neighbor_builds\": " << sim.neighbor_builds()
+      << ",\n  \"steps_per_second\": " << json_number(wall > 0 ? static_cast<double>(run_steps) / wall : std::nan(""))
       << ",\n  \"steady_state\": {\"from_strain\": " << json_number(steady_from)
       << ", \"strain_covered\": " << json_number(avg.covered()) << ", \"batch_width\": " << json_number(p.every)
       << ", \"error\": \"standard error of the mean by blocking over batch means\"},\n  \"means\": {\n";
@@ -163,10 +239,13 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
     const double tolerance = 1e-12 * std::max(1.0, std::abs(target));
     const std::size_t n = sim.configuration().particles.size();
     const double phi = sim.configuration().packing_fraction();
+    const std::size_t steps_before = sim.steps();
+    const auto parameters = run_parameters(p, kt, contact_law);
+    const auto out = [&](const char* name) { return p.out / name; };
+    require_writable(p.out);
 
-    std::filesystem::create_directories(p.out);
-    std::ofstream csv(p.out / "rheology.csv");
-    if (!csv) throw std::runtime_error((p.out / "rheology.csv").string() + ": cannot open for writing");
+    std::ofstream csv(out("rheology.csv"));
+    if (!csv) throw std::runtime_error(out("rheology.csv").string() + ": cannot open for writing");
     csv << "strain,time";
     for (const auto& c : column_names()) csv << ',' << c;
     csv << '\n';
@@ -191,9 +270,13 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
     std::string status = "completed";
     int code = 0;
     install_signal_handlers();
+    // Outputs on the grid k × every from strain 0, so that a resumed run writes its rows at the
+    // same strains as the run it continues.
+    double first_output = std::ceil((start + tolerance) / p.every);
+    if (first_output * p.every <= start + tolerance) first_output += 1.0;
     try {
-        for (std::size_t k = 1; target - sim.strain() > tolerance; ++k) {
-            const double stop = std::min(start + static_cast<double>(k) * p.every, target);
+        for (double k = first_output; target - sim.strain() > tolerance; k += 1.0) {
+            const double stop = std::min(k * p.every, target);
             while (stop - sim.strain() > tolerance && !stop_requested()) {
                 const double s0 = sim.strain();
                 const bool was_in_window = in_window();
@@ -203,35 +286,59 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
                 now = state_values(sim);
                 const bool at_output = stop - sim.strain() <= tolerance;
                 if (in_window() || (p.pair_snapshots && at_output)) pairs_now = lubdyn::pair_normal_forces_of(sim);
-                progress.update(sim.strain(), sim.steps());
+                progress.update(sim.strain(), sim.steps() - steps_before);
             }
+            if (stop_requested()) {
+                status = "interrupted at strain " + std::to_string(sim.strain());
+                code = 128 + stop_signal();
+                break;
+            }
+            // The state from here on is what the checkpoint restores (fresh pair list, solve).
+            sim.rebuild_neighbors();
+            now = state_values(sim);
+            if (in_window() || p.pair_snapshots) pairs_now = lubdyn::pair_normal_forces_of(sim);
             write_row(csv, sim.strain(), sim.time(), now);
             snapshot_pairs();
             // A run killed outright loses at most one output interval.
-            lubdyn::io::write_checkpoint(p.out / "checkpoint.lubdyn", checkpoint_of(sim));
-            if (stop_requested()) {
-                status = "interrupted at strain " + std::to_string(sim.strain());
-                code = 130;
-                break;
-            }
+            lubdyn::io::write_checkpoint(out("checkpoint.lubdyn"), checkpoint_of(sim, parameters));
         }
     } catch (const lubdyn::NumericalError& e) {
         status = std::string("failed: ") + e.what();
         code = 2;
         std::fprintf(stderr, "\nlubdyn-shear: %s\n", e.what());
+    } catch (const std::exception& e) {  // an output that cannot be written
+        status = std::string("failed: ") + e.what();
+        code = 3;
+        std::fprintf(stderr, "\nlubdyn-shear: %s; the last checkpoint written is intact\n", e.what());
     }
-    progress.finish(sim.strain(), sim.steps());
+    progress.finish(sim.strain(), sim.steps() - steps_before);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-    lubdyn::io::write_config(p.out / "final.conf", lubdyn::io::to_record(sim.configuration()));
-    lubdyn::io::write_checkpoint(p.out / "checkpoint.lubdyn", checkpoint_of(sim));
-    write_angular(p.out / "angular.csv", angular);
-    if constexpr (Sim::dim == 2) {
-        write_atomically(p.out / "network.svg",
-                         lubdyn::io::force_network_svg(sim.box(), sim.positions(), sim.radii(), lubdyn::pair_normal_forces_of(sim)));
+    // The closing files, each on its own: one that fails does not keep the others from being written.
+    auto attempt = [&](const char* what, auto&& write) {
+        try {
+            write();
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "lubdyn-shear: %s not written: %s\n", what, e.what());
+            if (code == 0) code = 3;
+        }
+    };
+    if (code != 3) {  // after a write error the checkpoint of the last output stays as it is
+        attempt("checkpoint.lubdyn", [&] { lubdyn::io::write_checkpoint(out("checkpoint.lubdyn"), checkpoint_of(sim, parameters)); });
     }
-    write_atomically(p.out / "summary.json", summary_json(sim, p, kt, contact_law, status, wall, steady_from, avg, n, phi));
+    attempt("final.conf", [&] { lubdyn::io::write_config(out("final.conf"), lubdyn::io::to_record(sim.configuration())); });
+    attempt("angular.csv", [&] { write_angular(out("angular.csv"), angular); });
+    if constexpr (Sim::dim == 2) {
+        attempt("network.svg", [&] {
+            write_atomically(out("network.svg"), lubdyn::io::force_network_svg(sim.box(), sim.positions(), sim.radii(),
+                                                                                lubdyn::pair_normal_forces_of(sim)));
+        });
+    }
+    attempt("summary.json", [&] {
+        write_atomically(out("summary.json"), summary_json(sim, p, kt, contact_law, status, wall, steady_from, avg, n, phi,
+                                                           sim.steps() - steps_before));
+    });
     std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, angular.csv, final.conf, checkpoint.lubdyn)\n",
-                status.c_str(), sim.steps(), wall, p.out.string().c_str());
+                status.c_str(), sim.steps() - steps_before, wall, p.out.string().c_str());
     return code;
 }
 
@@ -249,8 +356,12 @@ int run(const Params& p) {
     auto go = [&](auto contact, auto scheme, const char* name) {
         // Everything is validated here, before the output folder is touched.
         io::CheckpointRecord start = starting_point<D>(p);
+        check_resume(p, start.parameters, run_parameters(p, kt, name));
+        note_wrapped_positions(start.config, source);
         auto config = io::from_record<D>(std::move(start.config), source);
+        if (start.clock) config.box.restore_offset(start.clock->offset);
         auto continue_run = [&](auto& sim) {
+            if (const auto& c = start.clock) sim.restore_clock({c->time, c->steps, c->last_dt, c->solved_dt});
             restore_contacts(sim, start.contacts);
             return drive(sim, p, kt, name);
         };

@@ -33,6 +33,7 @@ struct Params {
     std::string solver = "reuse";
     double tolerance = 1e-10;  // PCG relative residual of --solver reuse
     double skin = 0.3;
+    bool force = false;  // resume a checkpoint with different physics parameters
     bool pair_snapshots = false;
     bool quiet = false;
 };

@@ -1,6 +1,7 @@
 // The lubdyn-config text format: parser with file/line diagnostics, atomic writer.
 #include <lubdyn/io/config_file.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -75,9 +76,13 @@ std::size_t count_of(const Reader& reader, const std::string& word, const char* 
     return static_cast<std::size_t>(n);
 }
 
-void expect_header(Reader& reader, const std::string& keyword) {
+// The format version after the header keyword, one of 1 … newest.
+int expect_header(Reader& reader, const std::string& keyword, int newest = 1) {
     auto header = reader.expect(keyword, 1);
-    if (header[1] != "1") reader.fail("unsupported format version '" + header[1] + "' (this reader knows 1)");
+    for (int v = 1; v <= newest; ++v) {
+        if (header[1] == std::to_string(v)) return v;
+    }
+    reader.fail("unsupported format version '" + header[1] + "' (this reader knows 1 to " + std::to_string(newest) + ")");
 }
 
 // box, strain and the particles: the body shared by configurations and checkpoints.
@@ -91,8 +96,10 @@ ConfigRecord parse_body(Reader& reader) {
     record.strain = reader.number(reader.expect("strain", 1)[1], "strain");
 
     const std::size_t n_particles = count_of(reader, reader.expect("particles", 1)[1], "particle count");
-    record.particles.position.reserve(n_particles);
-    record.particles.radius.reserve(n_particles);
+    // A count is only a claim until the lines are there: reserve no more than a modest amount.
+    const std::size_t reserve = std::min<std::size_t>(n_particles, 1u << 16);
+    record.particles.position.reserve(reserve);
+    record.particles.radius.reserve(reserve);
     std::vector<std::string> words;
     for (std::size_t p = 0; p < n_particles; ++p) {
         if (!reader.next(words)) {
@@ -162,8 +169,28 @@ ConfigRecord parse_config(std::istream& in, const std::string& source) {
 
 CheckpointRecord parse_checkpoint(std::istream& in, const std::string& source) {
     Reader reader(in, source);
-    expect_header(reader, "lubdyn-checkpoint");
-    CheckpointRecord checkpoint{parse_body(reader), {}};
+    CheckpointRecord checkpoint;
+    if (expect_header(reader, "lubdyn-checkpoint", 2) == 2) {
+        ClockRecord clock;
+        clock.time = reader.number(reader.expect("time", 1)[1], "time");
+        clock.steps = count_of(reader, reader.expect("steps", 1)[1], "step count");
+        clock.last_dt = reader.number(reader.expect("last_dt", 1)[1], "last_dt");
+        clock.solved_dt = reader.number(reader.expect("solved_dt", 1)[1], "solved_dt");
+        clock.offset = reader.number(reader.expect("offset", 1)[1], "offset");
+        if (clock.time < 0.0 || clock.last_dt < 0.0 || clock.solved_dt < 0.0) reader.fail("time, last_dt and solved_dt must be >= 0");
+        checkpoint.clock = clock;
+        const std::size_t n_parameters = count_of(reader, reader.expect("parameters", 1)[1], "parameter count");
+        std::vector<std::string> words;
+        for (std::size_t k = 0; k < n_parameters; ++k) {
+            if (!reader.next(words)) reader.fail("unexpected end of file after " + std::to_string(k) + " parameters");
+            if (words.size() != 2) reader.fail("a parameter line needs 'name value'");
+            for (const auto& q : checkpoint.parameters) {
+                if (q.name == words[0]) reader.fail("parameter '" + words[0] + "' given twice");
+            }
+            checkpoint.parameters.push_back({words[0], words[1]});
+        }
+    }
+    checkpoint.config = parse_body(reader);
     const std::size_t n_particles = checkpoint.config.particles.size();
     const std::size_t n_contacts = count_of(reader, reader.expect("contacts", 1)[1], "contact count");
     std::vector<std::string> words;
@@ -198,8 +225,21 @@ void write_config(std::ostream& out, const ConfigRecord& record) {
 }
 
 void write_checkpoint(std::ostream& out, const CheckpointRecord& checkpoint) {
-    out << "# lubdyn checkpoint: configuration and contact states (tangential stretch xi, units a)\n"
-        << "lubdyn-checkpoint 1\n";
+    out << "# lubdyn checkpoint: the run's clock (time 1/gammadot) and parameters, the configuration and the\n"
+        << "# contact states (tangential stretch xi, units a)\n"
+        << "lubdyn-checkpoint 2\n";
+    out.precision(std::numeric_limits<double>::max_digits10);
+    const ClockRecord clock = checkpoint.clock.value_or(ClockRecord{});
+    out << "time " << clock.time << "\nsteps " << clock.steps << "\nlast_dt " << clock.last_dt << "\nsolved_dt "
+        << clock.solved_dt << "\noffset " << clock.offset << '\n';
+    out << "parameters " << checkpoint.parameters.size() << '\n';
+    for (const auto& q : checkpoint.parameters) {
+        const auto bad = [](const std::string& w) { return w.empty() || w.find_first_of(" \t\r\n#") != std::string::npos; };
+        if (bad(q.name) || bad(q.value)) {
+            throw ConfigFileError("checkpoint parameter '" + q.name + "' = '" + q.value + "': names and values must be single words");
+        }
+        out << q.name << ' ' << q.value << '\n';
+    }
     write_body(out, checkpoint.config);
     out << "contacts " << checkpoint.contacts.size() << '\n';
     for (const auto& c : checkpoint.contacts) {

@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 using namespace lubdyn;
 using Catch::Matchers::Contains;
 
@@ -89,4 +91,16 @@ TEST_CASE("box: bad lengths are rejected with the parameter named", "[box]") {
     CHECK_THROWS_WITH(LeesEdwardsBox<3>(Vec3(10, 10, std::nan(""))), Contains("box Lz"));
     CHECK_THROWS_AS(LeesEdwardsBox<2>(Vec3(10, std::numeric_limits<double>::infinity(), 0)), InvalidParameter);
     CHECK_NOTHROW(LeesEdwardsBox<2>(Vec3(10, 10, 0)));
+}
+
+TEST_CASE("box: an offset advanced step by step is restored exactly, and checked", "[box]") {
+    LeesEdwardsBox<3> stepped(Vec3(7.3, 9.1, 8.0));
+    for (int k = 0; k < 1000; ++k) stepped.advance_strain(1.0 / 3.0 * 1e-2);
+    LeesEdwardsBox<3> restored(stepped.lengths(), stepped.strain());
+    CHECK(std::abs(restored.offset() - stepped.offset()) < 1e-12);
+    restored.restore_offset(stepped.offset());
+    CHECK(restored.offset() == stepped.offset());
+    CHECK_THROWS_AS(restored.restore_offset(-0.1), InvalidParameter);
+    CHECK_THROWS_AS(restored.restore_offset(7.3), InvalidParameter);
+    CHECK_THROWS_AS(restored.restore_offset(std::fmod(stepped.offset() + 1.0, 7.3)), InvalidParameter);
 }

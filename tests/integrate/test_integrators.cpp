@@ -92,3 +92,46 @@ TEST_CASE("integrators: stiff contacts (k_n = 1e7, d_max scaled) stay finite and
     }
     CHECK(sim.contact_count() > 0);
 }
+
+TEMPLATE_TEST_CASE("integrators: a simulation rebuilt from what a checkpoint stores continues bit for bit", "[integrate]",
+                   Euler, PredictorCorrector, LinearlyImplicitEuler) {
+    // Dense and frictional, so that contacts form, slide and break over the steps compared; the
+    // run crosses the Lees–Edwards boundary, whose offset it advances step by step.
+    const Coulomb law{.kn = 1e5, .kt = 5e4, .mu = 1.0};
+    const Lubrication<SqueezeTangential> lub{};
+    Simulation a(init::random_bidisperse<3>({.n = 40, .phi = 0.55, .seed = 31}), lub, law, TestType{},
+                 MaxDisplacement{.d_max = 1e-3}, CholmodSolver{});
+    a.run_to_strain(0.03);
+    a.rebuild_neighbors();  // where a run writes its checkpoint
+    // What a checkpoint holds: positions, radii, box lengths, strain and offset, contact states, clock.
+    Configuration<3> c{LeesEdwardsBox<3>(a.box().lengths(), a.strain()), a.configuration().particles};
+    CHECK(std::abs(c.box.offset() - a.box().offset()) < 1e-9);
+    c.box.restore_offset(a.box().offset());
+    Simulation b(c, lub, law, TestType{}, MaxDisplacement{.d_max = 1e-3}, CholmodSolver{});
+    b.restore_clock(a.clock());
+    b.restore_contact_states(a.contact_history());
+    CHECK(b.velocity() == a.velocity());
+    for (int k = 0; k < 150; ++k) {
+        a.step();
+        b.step();
+    }
+    CHECK(a.steps() == b.steps());
+    CHECK(a.time() == b.time());
+    CHECK(a.velocity() == b.velocity());
+    bool same = true;
+    for (std::size_t i = 0; i < a.positions().size(); ++i) same = same && a.positions()[i] == b.positions()[i];
+    CHECK(same);
+    CHECK(a.contact_count() > 5);
+}
+
+TEST_CASE("integrators: a restored clock is checked", "[integrate]") {
+    Simulation sim(init::random_bidisperse<3>({.n = 60, .phi = 0.4, .seed = 32}), Lubrication<SqueezeOnly>{},
+                   Frictionless{}, Euler{}, MaxDisplacement{});
+    CHECK_THROWS_AS(sim.restore_clock({.time = -1.0, .steps = 0, .last_dt = 0.0, .solved_dt = 1e-4}), InvalidParameter);
+    CHECK_THROWS_AS(sim.restore_clock({.time = 1.0, .steps = 0, .last_dt = 0.0, .solved_dt = 0.0}), InvalidParameter);
+    sim.restore_clock({.time = 2.5, .steps = 7, .last_dt = 1e-4, .solved_dt = 1e-4});
+    CHECK(sim.time() == 2.5);
+    CHECK(sim.steps() == 7);
+    sim.step();
+    CHECK(sim.steps() == 8);
+}

@@ -93,3 +93,60 @@ TEST_CASE("checkpoint: round trip with contact states and malformed contacts", "
     CHECK_THROWS_WITH(parse_ck(head), Contains("'contacts'"));
     CHECK_THROWS_WITH(parse_ck("lubdyn-config 1\n"), Contains("lubdyn-checkpoint"));
 }
+
+TEST_CASE("checkpoint: format 2 keeps the run's clock and parameters; format 1 is still read", "[io]") {
+    io::CheckpointRecord c{io::to_record(init::random_bidisperse<3>({.n = 30, .phi = 0.4, .seed = 4})), {}};
+    c.clock = io::ClockRecord{.time = 1.0 / 3.0, .steps = 12345, .last_dt = 2.0 / 7.0 * 1e-4, .solved_dt = 1e-4 / 3.0,
+                              .offset = 0.1 + 0.2};
+    c.parameters = {{"kn", "100000"}, {"integrator", "implicit"}};
+    std::stringstream text;
+    io::write_checkpoint(text, c);
+    const auto back = io::parse_checkpoint(text, "test.ckpt");
+    REQUIRE(back.clock.has_value());
+    CHECK(back.clock->time == c.clock->time);  // bit for bit
+    CHECK(back.clock->steps == 12345);
+    CHECK(back.clock->last_dt == c.clock->last_dt);
+    CHECK(back.clock->solved_dt == c.clock->solved_dt);
+    CHECK(back.clock->offset == c.clock->offset);
+    CHECK(back.parameters == c.parameters);
+    auto parse_ck = [](const std::string& s) {
+        std::istringstream in(s);
+        return io::parse_checkpoint(in, "test.ckpt");
+    };
+    const std::string body = "box 10 10 10\nstrain 0\nparticles 2\n1 1 1 1\n4 4 4 1\ncontacts 0\n";
+    const std::string clock = "lubdyn-checkpoint 2\ntime 1\nsteps 10\nlast_dt 1e-4\nsolved_dt 1e-4\noffset 0\n";
+    CHECK(!parse_ck("lubdyn-checkpoint 1\n" + body).clock.has_value());
+    CHECK(parse_ck(clock + "parameters 1\nmu 1\n" + body).parameters.size() == 1);
+    CHECK_THROWS_WITH(parse_ck(clock + "parameters 2\nmu 1\nmu 2\n" + body), Contains("test.ckpt:9") && Contains("twice"));
+    CHECK_THROWS_WITH(parse_ck(clock + "parameters 1\nmu\n" + body), Contains("name value"));
+    CHECK_THROWS_WITH(parse_ck("lubdyn-checkpoint 2\ntime -1\nsteps 1\nlast_dt 0\nsolved_dt 0\noffset 0\nparameters 0\n" + body),
+                      Contains(">= 0"));
+    CHECK_THROWS_WITH(parse_ck("lubdyn-checkpoint 3\n"), Contains("version '3'") && Contains("1 to 2"));
+    io::CheckpointRecord spaced = c;
+    spaced.parameters = {{"config", "my file.conf"}};
+    std::stringstream sink;
+    CHECK_THROWS_WITH(io::write_checkpoint(sink, spaced), Contains("single words"));
+}
+
+TEST_CASE("config files from elsewhere: line endings, a last line without newline, lying counts", "[io]") {
+    auto parse = [](const std::string& s) {
+        std::istringstream in(s);
+        return io::parse_config(in, "other.conf");
+    };
+    // Windows line endings and no newline after the last line are accepted as they are.
+    const auto crlf = parse("lubdyn-config 1\r\nbox 10 10 10\r\nstrain 0.5\r\nparticles 2\r\n1 1 1 1\r\n4 4 4 1.4");
+    REQUIRE(crlf.particles.size() == 2);
+    CHECK(crlf.particles.radius[1] == 1.4);
+    CHECK(crlf.strain == 0.5);
+    // A count far beyond the lines given fails at the end of the file, naming it, without
+    // first reserving memory for the claim.
+    CHECK_THROWS_WITH(parse("lubdyn-config 1\nbox 10 10 10\nstrain 0\nparticles 4000000000\n1 1 1 1\n"),
+                      Contains("other.conf:5") && Contains("after 1 of 4000000000"));
+    CHECK_THROWS_WITH(parse("lubdyn-config 1\nbox 10 10 10\nstrain 0\nparticles 1\n1 inf 1 1\n"), Contains("finite"));
+    CHECK_THROWS_WITH(parse("lubdyn-config 1\nbox 10 10 10\nstrain 0\nparticles 1\n1 1 1 0\n"), Contains("radius must be > 0"));
+    // Positions outside the box are kept as written by the parser and wrapped by from_record.
+    const auto outside = parse("lubdyn-config 1\nbox 10 10 10\nstrain 0\nparticles 1\n12 -1 5 1\n");
+    CHECK(outside.particles.position[0] == Vec3(12, -1, 5));
+    const auto wrapped = io::from_record<3>(outside);
+    CHECK((wrapped.particles.position[0] - Vec3(2, 9, 5)).norm() < 1e-12);
+}

@@ -53,6 +53,20 @@ public:
         offset_ = reduce_offset(std::fmod(strain * lengths_.y(), lengths_.x()));
     }
 
+    /// \brief Sets the offset as a run that advanced its strain step by step has it (for an
+    /// exact restart: that offset differs from γ L_y mod L_x by rounding).
+    /// \throws InvalidParameter for an offset outside [0, L_x) or more than 10⁻⁶ L_x away from
+    /// γ L_y mod L_x.
+    void restore_offset(double offset) {
+        require_parameter(std::isfinite(offset) && offset >= 0.0 && offset < lengths_.x(), "offset", offset,
+                          "in [0, L_x)");
+        const double from_strain = reduce_offset(std::fmod(strain_ * lengths_.y(), lengths_.x()));
+        const double apart = std::abs(offset - from_strain);
+        require_parameter(std::min(apart, lengths_.x() - apart) <= 1e-6 * lengths_.x(), "offset", offset,
+                          "within 1e-6 L_x of strain × L_y mod L_x");
+        offset_ = offset;
+    }
+
     /// \brief Adds a strain increment; the offset is advanced incrementally so that it stays
     /// accurate at large strains.
     void advance_strain(double dstrain) {

@@ -16,6 +16,7 @@
 
 #include <filesystem>
 #include <iosfwd>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -61,12 +62,41 @@ struct ContactRecord {
     Vec3 xi = Vec3::Zero();
 };
 
-/// \brief A configuration with the contact states, for an exact restart. Format
-/// `lubdyn-checkpoint 1`: the header, the `box`, `strain`, `particles` lines of the
-/// configuration format, then `contacts M` and M lines `i j xi_x xi_y xi_z`, sorted by (i, j).
+/// \brief Where a run stood: its time (1/γ̇), steps taken, the last Δt, the step h its
+/// current velocities were solved for (linearly implicit springs), and the Lees–Edwards image
+/// offset (units a) as the run advanced it.
+struct ClockRecord {
+    double time = 0.0;
+    std::uint64_t steps = 0;
+    double last_dt = 0.0;
+    double solved_dt = 0.0;
+    double offset = 0.0;
+};
+
+/// \brief A parameter of the run that wrote a checkpoint, as text (`name value`).
+struct ParameterRecord {
+    std::string name, value;
+    friend bool operator==(const ParameterRecord&, const ParameterRecord&) = default;
+};
+
+/// \brief Everything an exact restart needs. Format `lubdyn-checkpoint 2`:
+///
+///     lubdyn-checkpoint 2
+///     time t
+///     steps n
+///     last_dt dt
+///     solved_dt h
+///     offset x              (Lees–Edwards image offset, units a)
+///     parameters K          then K lines `name value` (no spaces in either)
+///     box, strain, particles as in the configuration format
+///     contacts M            then M lines `i j xi_x xi_y xi_z`, sorted by (i, j)
+///
+/// Version 1 (no clock, no parameters) is still read; `clock` is then empty.
 struct CheckpointRecord {
     ConfigRecord config;
     std::vector<ContactRecord> contacts;
+    std::optional<ClockRecord> clock = {};
+    std::vector<ParameterRecord> parameters = {};
 };
 
 /// \brief Parses a checkpoint; `source` names it in error messages.

@@ -22,6 +22,15 @@ struct SimulationOptions {
     double skin = 0.3;  ///< neighbour-list skin, units a
 };
 
+/// \brief Where a simulation stands in time, for restarts: its time (units 1/γ̇), the steps
+/// taken, the last step's Δt, and the step h its velocities are solved for.
+struct RunClock {
+    double time = 0.0;
+    std::size_t steps = 0;
+    double last_dt = 0.0;
+    double solved_dt = 0.0;
+};
+
 /// \brief Inertialess particle dynamics under simple shear (MODEL.md sections 2, 4 and 6).
 ///
 /// The state is always consistent: positions, contact states, spring forces and the
@@ -179,6 +188,35 @@ public:
             }
         }
         history_ = std::move(next);
+        solve();
+    }
+
+    /// \brief The clock, to store with a checkpoint.
+    RunClock clock() const { return {time_, steps_, last_dt_, solved_dt_}; }
+
+    /// \brief Sets the clock of a restart and solves the velocities again (for linearly
+    /// implicit springs they depend on h).
+    /// \throws InvalidParameter for a negative or non-finite time or Δt, or h ≤ 0.
+    void restore_clock(const RunClock& c) {
+        require_parameter(std::isfinite(c.time) && c.time >= 0.0, "time", c.time, "finite and >= 0");
+        require_parameter(std::isfinite(c.last_dt) && c.last_dt >= 0.0, "last_dt", c.last_dt, "finite and >= 0");
+        require_parameter(std::isfinite(c.solved_dt) && c.solved_dt > 0.0, "solved_dt", c.solved_dt, "finite and > 0");
+        time_ = c.time;
+        steps_ = c.steps;
+        last_dt_ = c.last_dt;
+        solved_dt_ = c.solved_dt;
+        solve();
+    }
+
+    /// \brief Rebuilds the pair list from the current positions and solves again. The state
+    /// after it depends only on what a checkpoint stores, so a run that calls this where it
+    /// writes a checkpoint and a run resumed from that checkpoint continue alike, bit for bit
+    /// with a direct solver.
+    void rebuild_neighbors() {
+        {
+            ScopedTimer t(neighbor_time_);
+            pairs_.build(config_.box, positions(), radii());
+        }
         solve();
     }
 

@@ -1,0 +1,168 @@
+#!/usr/bin/python3
+"""ctest: nothing is lost, and a restart continues exactly.
+
+    check_restart.py LUBDYN_SHEAR WORK
+
+- A run stopped at strain 0.1 and resumed from its checkpoint writes the same rheology.csv
+  rows, byte for byte, as the run that went on to 0.2 (direct solver; Euler, the mid-point
+  predictor-corrector and linearly implicit springs, with friction). With the default solver
+  (PCG on a reused factor) the rows agree only to what the solver's tolerance lets chaos grow
+  into; that case checks the resumed start only.
+- Resuming with other physics (k_n) is refused naming the parameter, and allowed with --force;
+  other numerics (d_max) give a note.
+- An output folder that cannot exist is refused before the run starts.
+- A write error during the run (a file-size limit on the process) stops it with exit code 3
+  and a message, leaving the checkpoint of the last output intact and resumable.
+- SIGINT and SIGTERM after the first output stop the run with 130 and 143, a checkpoint and a
+  summary that says so; the run resumes from it.
+"""
+import json
+import os
+import resource
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+SCENE = ["--n", "40", "--phi", "0.5", "--mu", "1", "--quiet"]
+EVERY = ["--every", "0.05"]
+
+
+def fail(msg):
+    sys.exit(f"check_restart: {msg}")
+
+
+def run(shear, args, **kw):
+    return subprocess.run([shear] + args, capture_output=True, text=True, **kw)
+
+
+def rows(folder):
+    with open(os.path.join(folder, "rheology.csv")) as f:
+        return f.read().splitlines()
+
+
+def exact_restart(shear, work):
+    for integrator in ("euler", "pc", "implicit"):
+        knobs = ["--integrator", integrator, "--solver", "direct"]
+        whole, first, second = (os.path.join(work, f"{integrator}_{k}") for k in ("whole", "first", "second"))
+        for args in (SCENE + EVERY + knobs + ["--strain", "0.2", "--out", whole],
+                     SCENE + EVERY + knobs + ["--strain", "0.1", "--out", first],
+                     ["--checkpoint", os.path.join(first, "checkpoint.lubdyn"), "--strain", "0.1", "--every", "0.05",
+                      "--quiet", "--out", second] + knobs):
+            r = run(shear, args)
+            if r.returncode != 0:
+                fail(f"{' '.join(args)} exited with {r.returncode}: {r.stderr}")
+        a, c = rows(whole), rows(second)
+        if len(a) != 6 or len(c) != 4:  # header and rows at 0, 0.05, …, 0.2 / at 0.1, 0.15, 0.2
+            fail(f"{integrator}: expected 6 and 4 lines, found {len(a)} and {len(c)}")
+        if a[3:] != c[1:]:
+            for x, y in zip(a[3:], c[1:]):
+                if x != y:
+                    fail(f"{integrator}: resumed rows differ from the uninterrupted run:\n  {x[:120]}\n  {y[:120]}")
+        print(f"check_restart: {integrator}, direct: the resumed run writes the same rows, byte for byte")
+    # The default solver refactorizes when its PCG time exceeds a factorization's, so even two
+    # uninterrupted runs part at the tolerance's level; the resumed start is the stopped run's
+    # last state (to the PCG tolerance).
+    first, second = (os.path.join(work, f"reuse_{k}") for k in ("first", "second"))
+    run(shear, SCENE + EVERY + ["--strain", "0.1", "--out", first], check=True)
+    run(shear, ["--checkpoint", os.path.join(first, "checkpoint.lubdyn"), "--strain", "0.05", "--every", "0.05",
+                "--quiet", "--out", second], check=True)
+    names = rows(first)[0].split(",")
+    a = dict(zip(names, map(float, rows(first)[-1].split(","))))
+    c = dict(zip(names, map(float, rows(second)[1].split(","))))
+    clock = ["strain", "time", "dt", "steps", "contacts", "max_overlap"]
+    if [a[q] for q in clock] != [c[q] for q in clock]:
+        fail(f"reuse: the resumed start differs in its clock or contacts: {a} vs {c}")
+    stresses = [q + part for q in ("eta_r", "N1", "N2", "pressure") for part in ("", "_hydro")]
+    worst = max(abs(a[q] - c[q]) / abs(a[q]) for q in stresses)
+    if worst > 1e-6:
+        fail(f"reuse: the resumed start's stresses differ by {worst:.3g} (relative)")
+    print(f"check_restart: reuse: the resumed start agrees to {worst:.2g}")
+
+
+def parameters(shear, work):
+    start = os.path.join(work, "euler_first", "checkpoint.lubdyn")
+    r = run(shear, ["--checkpoint", start, "--kn", "1e6", "--strain", "0.001", "--quiet", "--out", os.path.join(work, "kn")])
+    if r.returncode == 0 or "kn 1000000" not in r.stderr or "--force" not in r.stderr:
+        fail(f"other physics was not refused: {r.returncode} {r.stderr}")
+    if os.path.exists(os.path.join(work, "kn")):
+        fail("a refused resume created its output folder")
+    r = run(shear, ["--checkpoint", start, "--kn", "1e6", "--force", "--strain", "0.001", "--quiet",
+                    "--out", os.path.join(work, "kn")])
+    if r.returncode != 0 or "note: resuming with kn" not in r.stderr:
+        fail(f"--force did not resume: {r.returncode} {r.stderr}")
+    r = run(shear, ["--checkpoint", start, "--dmax", "1e-3", "--strain", "0.001", "--quiet", "--out", os.path.join(work, "dmax")])
+    if r.returncode != 0 or "note: resuming with dmax" not in r.stderr:
+        fail(f"other numerics should resume with a note: {r.returncode} {r.stderr}")
+    print("check_restart: other physics refused (and forced), other numerics noted")
+
+
+def unwritable(shear, work):
+    blocker = os.path.join(work, "a_file")
+    with open(blocker, "w") as f:
+        f.write("not a folder\n")
+    r = run(shear, SCENE + ["--strain", "0.01", "--out", os.path.join(blocker, "out")])
+    if r.returncode == 0 or "cannot write there" not in r.stderr:
+        fail(f"an impossible --out was not refused: {r.returncode} {r.stderr}")
+    print("check_restart: an impossible output folder is refused before the run")
+
+
+def write_error(shear, work):
+    out = os.path.join(work, "full")
+
+    def limit():  # files of at most 12 kB: rheology.csv fills up after a few rows
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (12000, 12000))
+
+    r = run(shear, SCENE + ["--strain", "1", "--every", "0.01", "--out", out], preexec_fn=limit)
+    if r.returncode != 3 or "write failed" not in r.stderr or "checkpoint" not in r.stderr:
+        fail(f"a write error should stop the run with code 3 and a message: {r.returncode} {r.stderr}")
+    with open(os.path.join(out, "summary.json")) as f:
+        status = json.load(f)["status"]
+    if not status.startswith("failed"):
+        fail(f"summary status after a write error: {status}")
+    r = run(shear, ["--checkpoint", os.path.join(out, "checkpoint.lubdyn"), "--strain", "0.01", "--quiet",
+                    "--out", os.path.join(work, "after_full")])
+    if r.returncode != 0:
+        fail(f"the checkpoint left by a write error does not resume: {r.stderr}")
+    print(f"check_restart: a write error stops the run ({status[:60]}...), the checkpoint resumes")
+
+
+def signals(shear, work):
+    for sig, code in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
+        out = os.path.join(work, f"signal{code}")
+        p = subprocess.Popen([shear] + SCENE + ["--strain", "100", "--every", "0.01", "--out", out],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        csv = os.path.join(out, "rheology.csv")
+        deadline = time.time() + 60
+        while time.time() < deadline and not (os.path.exists(csv) and len(rows(csv.rsplit("/", 1)[0])) >= 3):
+            time.sleep(0.05)
+        p.send_signal(sig)
+        _, err = p.communicate(timeout=60)
+        if p.returncode != code:
+            fail(f"signal {sig.name}: exit code {p.returncode}, expected {code}: {err}")
+        with open(os.path.join(out, "summary.json")) as f:
+            status = json.load(f)["status"]
+        if not status.startswith("interrupted"):
+            fail(f"signal {sig.name}: summary status {status}")
+        r = run(shear, ["--checkpoint", os.path.join(out, "checkpoint.lubdyn"), "--strain", "0.01", "--quiet",
+                        "--out", out + "_resumed"])
+        if r.returncode != 0:
+            fail(f"signal {sig.name}: the checkpoint does not resume: {r.stderr}")
+        print(f"check_restart: {sig.name} -> exit {code}, {status}, resumed")
+
+
+def main():
+    shear, work = sys.argv[1], sys.argv[2]
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
+    exact_restart(shear, work)
+    parameters(shear, work)
+    unwritable(shear, work)
+    write_error(shear, work)
+    signals(shear, work)
+
+
+if __name__ == "__main__":
+    main()
