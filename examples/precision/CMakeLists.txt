@@ -4,3 +4,6 @@ foreach(script lubdyn-precision plot_work_precision.py)
   configure_file(${script} ${CMAKE_CURRENT_BINARY_DIR}/${script} COPYONLY)
   install(PROGRAMS ${script} DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
+
+add_executable(lubdyn-velocity-tolerance velocity_tolerance.cpp)
+target_link_libraries(lubdyn-velocity-tolerance PRIVATE lubdyn::lubdyn lubdyn::io lubdyn::cholmod CLI11::CLI11 lubdyn_warnings)

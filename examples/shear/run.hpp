@@ -251,7 +251,16 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
     csv << '\n';
     std::vector<double> now = state_values(sim);
     write_row(csv, sim.strain(), sim.time(), now);
-    const std::size_t eta_r_column = 4;  // after dt, steps, contacts, max_overlap
+    const std::size_t overlap_column = 3, eta_r_column = 4;  // after dt, steps, contacts, max_overlap
+    // The model assumes small overlaps; say so once when one passes 10 % of a radius.
+    bool overlap_warned = false;
+    auto check_overlap = [&] {
+        if (overlap_warned || !(now[overlap_column] > 0.1)) return;
+        overlap_warned = true;
+        std::fprintf(stderr, "%slubdyn-shear: warning: overlap %.3g a, beyond 10 %% of a radius, at strain %.6g (stiffer "
+                     "contacts, a larger --kn, keep overlaps small)\n", p.quiet ? "" : "\n", now[overlap_column], sim.strain());
+    };
+    check_overlap();
 
     lubdyn::SteadyAverager avg(now.size() - 2, steady_from, p.every);
     lubdyn::AngularDistribution angular;
@@ -284,6 +293,7 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
                 avg.add(s0, sim.last_dt(), std::span<const double>(now).subspan(2));
                 if (was_in_window) angular.add(pairs_now, now[eta_r_column], sim.last_dt());
                 now = state_values(sim);
+                check_overlap();
                 const bool at_output = stop - sim.strain() <= tolerance;
                 if (in_window() || (p.pair_snapshots && at_output)) pairs_now = lubdyn::pair_normal_forces_of(sim);
                 progress.update(sim.strain(), sim.steps() - steps_before);

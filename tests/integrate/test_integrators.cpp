@@ -135,3 +135,10 @@ TEST_CASE("integrators: a restored clock is checked", "[integrate]") {
     sim.step();
     CHECK(sim.steps() == 8);
 }
+
+TEST_CASE("integrators: two particles at one position are refused, naming them", "[integrate]") {
+    auto c = init::random_bidisperse<3>({.n = 60, .phi = 0.4, .seed = 33});
+    c.particles.position[17] = c.particles.position[42];
+    CHECK_THROWS_WITH(Simulation(c, Lubrication<SqueezeOnly>{}, Frictionless{}, Euler{}, MaxDisplacement{}),
+                      Catch::Matchers::Contains("particles 17 and 42") && Catch::Matchers::Contains("distinct centres"));
+}

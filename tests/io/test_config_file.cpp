@@ -122,6 +122,8 @@ TEST_CASE("checkpoint: format 2 keeps the run's clock and parameters; format 1 i
     CHECK_THROWS_WITH(parse_ck("lubdyn-checkpoint 2\ntime -1\nsteps 1\nlast_dt 0\nsolved_dt 0\noffset 0\nparameters 0\n" + body),
                       Contains(">= 0"));
     CHECK_THROWS_WITH(parse_ck("lubdyn-checkpoint 3\n"), Contains("version '3'") && Contains("1 to 2"));
+    CHECK_THROWS_WITH(parse_ck(clock + "parameters 0\n" + body.substr(0, body.size() - 11) + "contacts 2\n0 1 0 0 0\n0 1 0 0 0\n"),
+                      Contains("without repeats"));
     io::CheckpointRecord spaced = c;
     spaced.parameters = {{"config", "my file.conf"}};
     std::stringstream sink;

@@ -83,6 +83,13 @@ public:
         }
         for (auto& r : config_.particles.position) r = config_.box.wrap(r);
         pairs_.build(config_.box, positions(), radii());
+        // Two centres at one point have no line of centres: no normal, no lubrication.
+        for (const Pair& pr : pairs_.pairs()) {
+            const double d = config_.box.separation(positions()[pr.i], positions()[pr.j]).norm();
+            require_parameter(d > 1e-9 * std::min(radii()[pr.i], radii()[pr.j]),
+                              "positions of particles " + std::to_string(pr.i) + " and " + std::to_string(pr.j),
+                              d, "distinct centres (distance > 1e-9 a)");
+        }
         if constexpr (C::tracks_history) {
             for_each_touching([&](const Pair& pr, const PairGeometry&) { history_.push_back(pr, ContactState{}); });
         }

@@ -1,0 +1,58 @@
+// lubdyn-shear's command line: every option, its default and its check (CLI11).
+#include "options.hpp"
+
+#include <CLI/CLI.hpp>
+
+namespace shear {
+
+std::optional<int> parse_options(int argc, const char* const* argv, Params& p, std::ostream& out, std::ostream& err) {
+    CLI::App app{"lubdyn-shear: rate-controlled simple shear of a dense suspension (lubrication + contacts).\n"
+                 "Units: lengths a (small radius), time 1/shear rate, stiffness k0 = 6 pi eta0 a shear-rate."};
+    app.option_defaults()->always_capture_default();
+    app.add_option("--dim", p.dim, "2 (monolayer) or 3")->check(CLI::IsMember({2, 3}));
+    app.add_option("--n", p.n, "number of particles (ignored with --config)");
+    app.add_option("--phi", p.phi, "volume fraction (3D, <= 0.62) or area fraction (2D, <= 0.80)");
+    app.add_option("--size-ratio", p.size_ratio, "large/small radius");
+    app.add_option("--volume-ratio", p.volume_ratio, "total volume of large/small particles");
+    app.add_option("--mu", p.mu, "friction coefficient; 0 selects the frictionless law");
+    app.add_option("--kn", p.kn, "normal contact stiffness, units k0");
+    app.add_option("--kt", p.kt, "tangential contact stiffness, units k0")->default_str("kn/2");
+    app.add_option("--delta", p.delta, "lubrication regularization delta (reduced gap)");
+    app.add_option("--max-gap", p.max_gap, "lubrication range xi_max (reduced gap)");
+    app.add_option("--dmax", p.dmax, "largest displacement per step, units a");
+    app.add_option("--integrator", p.integrator,
+                   "euler, pc (mid-point predictor-corrector) or implicit (Euler with linearly implicit contact springs)")
+        ->check(CLI::IsMember({"euler", "pc", "implicit"}));
+    app.add_option("--lubrication", p.lubrication, "squeeze or tangential")->check(CLI::IsMember({"squeeze", "tangential"}));
+    app.add_option("--strain", p.strain, "total strain to run");
+    app.add_option("--seed", p.seed, "random seed of the initial configuration");
+    auto* config = app.add_option("--config", p.config, "start from this configuration file instead of generating one");
+    app.add_option("--checkpoint", p.checkpoint,
+                   "resume from this checkpoint (configuration, contact states, clock and parameters), e.g. a run's "
+                   "checkpoint.lubdyn")
+        ->excludes(config);
+    app.add_flag("--force", p.force,
+                 "resume a checkpoint although a physics parameter (dim, lubrication, delta, max-gap, contact law, mu, "
+                 "kn, kt) differs from the run that wrote it");
+    app.add_option("--out", p.out, "output folder");
+    app.add_option("--every", p.every, "output interval in strain");
+    app.add_option("--steady-from", p.steady_from, "strain (from the start) where steady-state averages begin")
+        ->default_str("strain/2");
+    app.add_option("--threads", p.threads, "threads for the sparse Cholesky (OpenMP and OpenBLAS)");
+    app.add_option("--solver", p.solver,
+                   "reuse: PCG preconditioned with an earlier Cholesky factor (relative residual --tolerance); "
+                   "direct: a fresh Cholesky factorization every solve")
+        ->check(CLI::IsMember({"reuse", "direct"}));
+    app.add_option("--tolerance", p.tolerance, "relative residual of the PCG solves of --solver reuse, in (0, 1e-3]");
+    app.add_option("--skin", p.skin, "neighbour-list skin, units a");
+    app.add_flag("--pair-snapshots", p.pair_snapshots, "write per-pair normal forces and N1 contributions at each output");
+    app.add_flag("--quiet", p.quiet, "no progress line");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e, out, err);
+    }
+    return std::nullopt;
+}
+
+}  // namespace shear
