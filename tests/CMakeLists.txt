@@ -56,6 +56,14 @@ if(TARGET lubdyn-shear)
                    ${CMAKE_CURRENT_BINARY_DIR}/shear_restart)
 endif()
 
+if(TARGET lubdyn-shear)
+  # A few cases of each kind of the stability matrix (benchmarks/stability), 0.02 strain each.
+  add_test(NAME stability_quick
+           COMMAND ${PROJECT_SOURCE_DIR}/benchmarks/stability/stability_matrix.py $<TARGET_FILE:lubdyn-shear>
+                   ${CMAKE_CURRENT_BINARY_DIR}/stability_quick --quick)
+  set_tests_properties(stability_quick PROPERTIES LABELS stability)
+endif()
+
 if(TARGET lubdyn-fit)
   add_test(NAME ensemble_fit COMMAND ${CMAKE_COMMAND} -DENSEMBLE=${PROJECT_SOURCE_DIR}/scripts/lubdyn-ensemble
            -DFIT=$<TARGET_FILE:lubdyn-fit> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/ensemble_fit

@@ -9,7 +9,8 @@ crash (any other exit code or a signal), on a NaN or inf in rheology.csv, and on
 beyond 10 % of a radius that lubdyn-shear did not warn about. A case that does not finish in
 --timeout seconds (default 300) is recorded as too slow, not as a failure. It writes OUT/matrix.csv
 and OUT/matrix.md (the table of docs/validation.md): case, outcome, largest overlap (a), steps
-per strain, wall time. --quick runs a few cases of each kind (the ctest `stability_quick`).
+per strain, wall time. --quick runs a few cases of each kind for at most 0.02 strain (the ctest
+`stability_quick`, a few seconds).
 """
 import argparse
 import csv
@@ -19,9 +20,6 @@ import shutil
 import subprocess
 import sys
 import time
-
-BASE = ["--n", "100", "--phi", "0.5", "--mu", "1", "--every", "0.005"]
-
 
 def config_file(path, box, particles, strain=0.0):
     """A lubdyn-config 1 file: box (Lx, Ly, Lz), particles [(x, y, z, radius)]."""
@@ -43,45 +41,49 @@ def lattice(n, spacing, radius=1.0, z=True):
 
 
 def cases(work):
-    """(kind, name, arguments, strain) of every case; `quick` marks the subset."""
+    """(kind, name, arguments, strain, in --quick) of every case."""
     c = []
+    dense = ["--n", "100", "--phi", "0.56", "--mu", "1", "--every", "0.01"]
     for kn in (1e3, 1e4, 1e5, 1e6, 1e7, 1e8):
         for integrator in ("euler", "implicit"):
-            c.append(("k_n", f"k_n {kn:g}, {integrator}", BASE + ["--kn", repr(kn), "--integrator", integrator], 0.01,
-                      kn in (1e3, 1e7)))
+            c.append(("k_n", f"k_n {kn:g}, {integrator}", dense + ["--kn", repr(kn), "--integrator", integrator], 0.3,
+                      kn == 1e7 and integrator == "implicit"))
     for delta in (1e-2, 1e-4, 1e-6):
-        c.append(("delta", f"delta {delta:g}", BASE + ["--delta", repr(delta)], 0.02, delta == 1e-6))
+        c.append(("delta", f"delta {delta:g}", dense + ["--delta", repr(delta)], 0.3, delta == 1e-6))
     for gap in (0.05, 2.0):
-        c.append(("xi_max", f"xi_max {gap:g}", BASE + ["--max-gap", repr(gap)], 0.02, gap == 2.0))
-    for ratio in (1.0, 4.0, 10.0):
-        c.append(("size ratio", f"size ratio {ratio:g}", ["--n", "200", "--phi", "0.5", "--mu", "1", "--every", "0.005",
-                                                        "--size-ratio", repr(ratio)], 0.02, ratio == 4.0))
+        c.append(("xi_max", f"xi_max {gap:g}", ["--n", "300", "--phi", "0.56", "--mu", "1", "--every", "0.01",
+                                                "--max-gap", repr(gap)], 0.1, False))
+    c.append(("size ratio", "size ratio 1 (monodisperse)", dense + ["--size-ratio", "1"], 0.3, False))
+    c.append(("size ratio", "size ratio 4, N = 1000", ["--n", "1000", "--phi", "0.5", "--mu", "1", "--every", "0.01",
+                                                      "--size-ratio", "4"], 0.02, False))
+    c.append(("size ratio", "size ratio 10, N = 200", ["--n", "200", "--phi", "0.5", "--size-ratio", "10"], 0.02, True))
+    # Boxes of side 6: barely larger than twice the cut-off plus skin of two unit spheres (5.6).
     for n in (1, 2, 3):
-        c.append(("N", f"N = {n}", ["--n", str(n), "--phi", "0.3", "--every", "0.005"], 0.02, n == 2))
-    box, pts = lattice(8, 4.0)
-    c.append(("box", "box barely larger than the lubrication range", ["--config", config_file(
-        os.path.join(work, "small_box.conf"), box, pts), "--every", "0.005"], 0.02, True))
-    for phi in (0.30, 0.45, 0.56, 0.60, 0.64):
+        pts = [(1.0 + 2.0 * k, 3.0, 3.0 + 0.3 * k, 1.0) for k in range(n)]  # apart, also across the boundary
+        c.append(("N", f"N = {n} in a box of side 6", ["--config", config_file(os.path.join(work, f"n{n}.conf"), (6, 6, 6), pts),
+                                                       "--every", "0.01"], 0.3, n == 3))
+    for phi in (0.30, 0.45, 0.56, 0.60, 0.62):
         for mu in (0.0, 0.1, 1.0, 10.0):
             if phi in (0.30, 0.45) and mu in (0.1, 10.0):
                 continue
             c.append(("phi, mu", f"phi {phi:g}, mu {mu:g}", ["--n", "100", "--phi", repr(phi), "--mu", repr(mu),
-                                                              "--every", "0.005"], 0.02, (phi, mu) in ((0.60, 10.0),)))
+                                                              "--every", "0.01"], 0.3, (phi, mu) == (0.60, 10.0)))
+    c.append(("phi, mu", "phi 0.64", ["--n", "100", "--phi", "0.64"], 0.3, False))
     # Hand-made starts in a dilute box: a touching pair, overlapping pairs, coincident centres,
     # a particle on the Lees–Edwards boundary at strain 10^6.
     def pair_start(name, separation, strain=0.0, y=10.0):
         return config_file(os.path.join(work, name), (20, 20, 20),
                            [(8.0, y, 10.0, 1.0), (8.0 + separation, y, 10.0, 1.0), (3, 3, 3, 1.0), (15, 15, 15, 1.4)],
                            strain)
-    c.append(("start", "exactly touching pair (xi = 0)", ["--config", pair_start("touching.conf", 2.0)], 0.02, True))
-    c.append(("start", "overlap 10 % of a radius", ["--config", pair_start("overlap10.conf", 1.9)], 0.02, True))
-    c.append(("start", "overlap 50 % of a radius", ["--config", pair_start("overlap50.conf", 1.5)], 0.02, False))
-    c.append(("start", "two particles at the same position", ["--config", pair_start("coincident.conf", 0.0)], 0.02, True))
+    c.append(("start", "exactly touching pair (xi = 0)", ["--config", pair_start("touching.conf", 2.0)], 0.3, True))
+    c.append(("start", "overlap 10 % of a radius", ["--config", pair_start("overlap10.conf", 1.9)], 0.3, True))
+    c.append(("start", "overlap 50 % of a radius", ["--config", pair_start("overlap50.conf", 1.5)], 0.3, True))
+    c.append(("start", "two particles at the same position", ["--config", pair_start("coincident.conf", 0.0)], 0.3, True))
     c.append(("start", "particle on the Lees-Edwards boundary at strain 1e6",
-              ["--config", pair_start("boundary.conf", 3.0, strain=1e6, y=0.0)], 0.02, True))
+              ["--config", pair_start("boundary.conf", 3.0, strain=1e6, y=0.0)], 0.3, True))
     for phi in (0.80, 0.84):
         c.append(("2D", f"2D area fraction {phi:g}", ["--dim", "2", "--n", "200", "--phi", repr(phi), "--mu", "1",
-                                                      "--every", "0.005"], 0.02, phi == 0.84))
+                                                      "--every", "0.01"], 0.3, phi == 0.84))
     return c
 
 
@@ -107,7 +109,7 @@ def main():
     todo = [x for x in cases(a.out) if x[4] or not a.quick]
     for k, (kind, name, args, strain, _) in enumerate(todo, 1):
         folder = os.path.join(a.out, f"case{k:02d}")
-        cmd = [a.shear] + args + ["--strain", repr(strain), "--quiet", "--out", folder]
+        cmd = [a.shear] + args + ["--strain", repr(min(strain, 0.02) if a.quick else strain), "--quiet", "--out", folder]
         t0 = time.time()
         try:
             r = subprocess.run(cmd, capture_output=True, text=True, timeout=a.timeout)

@@ -68,5 +68,10 @@ TEST_CASE("generator: bad parameters are rejected with their names", "[init]") {
     CHECK_THROWS_WITH(init::random_bidisperse<2>({.phi = 0.81}), Contains("'phi'") && Contains("0.8"));
     CHECK_THROWS_WITH(init::random_bidisperse<3>({.size_ratio = 0.5}), Contains("'size_ratio'"));
     CHECK_THROWS_WITH(init::random_bidisperse<3>({.volume_ratio = -1}), Contains("'volume_ratio'"));
+    // A mixture that rounds to one kind only: 200 particles at size ratio 10 and equal volumes
+    // would have 0.2 large ones.
+    CHECK_THROWS_WITH(init::random_bidisperse<3>({.n = 200, .phi = 0.5, .size_ratio = 10.0}),
+                      Contains("'n' = 200") && Contains("a particle of each size"));
+    CHECK_NOTHROW(init::random_bidisperse<3>({.n = 200, .phi = 0.5, .size_ratio = 10.0, .volume_ratio = 0.0}));
     CHECK_THROWS_WITH(init::random_bidisperse<3>({.n = 5, .phi = 0.5}), Contains("'n'"));
 }

@@ -112,6 +112,12 @@ Configuration<D> random_bidisperse(const BidisperseParams& p) {
     require_in_range("max_overlap", p.max_overlap, 0.0, 1e-3);
 
     const std::size_t n_small = small_count<D>(p);
+    if (p.size_ratio > 1.0 && p.volume_ratio > 0.0) {  // a mixture asked for must have both kinds
+        std::ostringstream mix;
+        mix << "large enough for a particle of each size (N_large/N_small = volume_ratio/size_ratio^" << D << " = "
+            << p.volume_ratio / std::pow(p.size_ratio, D) << ")";
+        require_parameter(n_small >= 1 && n_small < p.n, "n", p.n, mix.str());
+    }
     Particles particles;
     particles.radius.assign(p.n, p.size_ratio);
     std::fill_n(particles.radius.begin(), n_small, 1.0);
