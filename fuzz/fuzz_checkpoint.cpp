@@ -1,30 +1,23 @@
-// libFuzzer target: the checkpoint reader (formats 1 and 2). Any input either parses or is
-// refused with a ConfigFileError; a parsed checkpoint writes and reads back to the same record.
-#include <lubdyn/io/config_file.hpp>
-
-#include <cstdint>
-#include <cstdlib>
-#include <sstream>
-#include <string>
+// libFuzzer target: the checkpoint reader, formats 1 and 2 (see round_trip.hpp).
+#include "round_trip.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-    const std::string text(reinterpret_cast<const char*>(data), size);
-    std::istringstream in(text);
-    lubdyn::io::CheckpointRecord record;
-    try {
-        record = lubdyn::io::parse_checkpoint(in, "fuzz.lubdyn");
-    } catch (const lubdyn::io::ConfigFileError&) {
-        return 0;
-    }
-    std::stringstream again;
-    lubdyn::io::write_checkpoint(again, record);
-    const lubdyn::io::CheckpointRecord back = lubdyn::io::parse_checkpoint(again, "fuzz.lubdyn (written)");
-    bool same = back.config.particles.position == record.config.particles.position &&
-                back.contacts.size() == record.contacts.size() && back.parameters == record.parameters;
-    for (std::size_t k = 0; same && k < back.contacts.size(); ++k) {
-        same = back.contacts[k].i == record.contacts[k].i && back.contacts[k].j == record.contacts[k].j &&
-               back.contacts[k].xi == record.contacts[k].xi;
-    }
-    if (!same) std::abort();  // the round trip must be exact
-    return 0;
+    using lubdyn::io::CheckpointRecord;
+    using lubdyn::io::ClockRecord;
+    return fuzz::round_trip(
+        data, size, [](std::istream& in, const std::string& source) { return lubdyn::io::parse_checkpoint(in, source); },
+        [](std::ostream& out, const CheckpointRecord& r) { lubdyn::io::write_checkpoint(out, r); },
+        [](const CheckpointRecord& again, const CheckpointRecord& first) {
+            // Format 1 is written as format 2, with a zero clock.
+            const ClockRecord c = first.clock.value_or(ClockRecord{}), w = again.clock.value();
+            bool same = again.config.particles.position == first.config.particles.position &&
+                        again.config.strain == first.config.strain && again.contacts.size() == first.contacts.size() &&
+                        again.parameters == first.parameters && w.time == c.time && w.steps == c.steps &&
+                        w.last_dt == c.last_dt && w.solved_dt == c.solved_dt && w.offset == c.offset;
+            for (std::size_t k = 0; same && k < again.contacts.size(); ++k) {
+                same = again.contacts[k].i == first.contacts[k].i && again.contacts[k].j == first.contacts[k].j &&
+                       again.contacts[k].xi == first.contacts[k].xi;
+            }
+            return same;
+        });
 }

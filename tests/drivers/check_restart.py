@@ -108,6 +108,19 @@ def unwritable(shear, work):
     print("check_restart: an impossible output folder is refused before the run")
 
 
+def stopped_and_resumable(shear, out, expected, what):
+    """The summary of a stopped run says how it stopped, and its checkpoint resumes."""
+    with open(os.path.join(out, "summary.json")) as f:
+        status = json.load(f)["status"]
+    if not status.startswith(expected):
+        fail(f"{what}: summary status {status}")
+    r = run(shear, ["--checkpoint", os.path.join(out, "checkpoint.lubdyn"), "--strain", "0.01", "--quiet",
+                    "--out", out + "_resumed"])
+    if r.returncode != 0:
+        fail(f"{what}: the checkpoint left behind does not resume: {r.stderr}")
+    return status
+
+
 def write_error(shear, work):
     out = os.path.join(work, "full")
 
@@ -118,14 +131,7 @@ def write_error(shear, work):
     r = run(shear, SCENE + ["--strain", "1", "--every", "0.01", "--out", out], preexec_fn=limit)
     if r.returncode != 3 or "write failed" not in r.stderr or "checkpoint" not in r.stderr:
         fail(f"a write error should stop the run with code 3 and a message: {r.returncode} {r.stderr}")
-    with open(os.path.join(out, "summary.json")) as f:
-        status = json.load(f)["status"]
-    if not status.startswith("failed"):
-        fail(f"summary status after a write error: {status}")
-    r = run(shear, ["--checkpoint", os.path.join(out, "checkpoint.lubdyn"), "--strain", "0.01", "--quiet",
-                    "--out", os.path.join(work, "after_full")])
-    if r.returncode != 0:
-        fail(f"the checkpoint left by a write error does not resume: {r.stderr}")
+    status = stopped_and_resumable(shear, out, "failed", "a write error")
     print(f"check_restart: a write error stops the run ({status[:60]}...), the checkpoint resumes")
 
 
@@ -142,14 +148,7 @@ def signals(shear, work):
         _, err = p.communicate(timeout=60)
         if p.returncode != code:
             fail(f"signal {sig.name}: exit code {p.returncode}, expected {code}: {err}")
-        with open(os.path.join(out, "summary.json")) as f:
-            status = json.load(f)["status"]
-        if not status.startswith("interrupted"):
-            fail(f"signal {sig.name}: summary status {status}")
-        r = run(shear, ["--checkpoint", os.path.join(out, "checkpoint.lubdyn"), "--strain", "0.01", "--quiet",
-                        "--out", out + "_resumed"])
-        if r.returncode != 0:
-            fail(f"signal {sig.name}: the checkpoint does not resume: {r.stderr}")
+        status = stopped_and_resumable(shear, out, "interrupted", f"signal {sig.name}")
         print(f"check_restart: {sig.name} -> exit {code}, {status}, resumed")
 
 
