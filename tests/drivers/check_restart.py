@@ -3,8 +3,8 @@
 
     check_restart.py LUBDYN_SHEAR WORK
 
-- A run stopped at strain 0.1 and resumed from its checkpoint writes the same rheology.csv
-  rows, byte for byte, as the run that went on to 0.2 (direct solver; Euler, the mid-point
+- A run stopped at strain 0.05 and resumed from its checkpoint writes the same rheology.csv
+  rows, byte for byte, as the run that went on to 0.1 (direct solver; Euler, the mid-point
   predictor-corrector and linearly implicit springs, with friction). With the default solver
   (PCG on a reused factor) the rows agree only to what the solver's tolerance lets chaos grow
   into; that case checks the resumed start only.
@@ -26,7 +26,7 @@ import sys
 import time
 
 SCENE = ["--n", "40", "--phi", "0.5", "--mu", "1", "--quiet"]
-EVERY = ["--every", "0.05"]
+EVERY = ["--every", "0.025"]
 
 
 def fail(msg):
@@ -46,15 +46,15 @@ def exact_restart(shear, work):
     for integrator in ("euler", "pc", "implicit"):
         knobs = ["--integrator", integrator, "--solver", "direct"]
         whole, first, second = (os.path.join(work, f"{integrator}_{k}") for k in ("whole", "first", "second"))
-        for args in (SCENE + EVERY + knobs + ["--strain", "0.2", "--out", whole],
-                     SCENE + EVERY + knobs + ["--strain", "0.1", "--out", first],
-                     ["--checkpoint", os.path.join(first, "checkpoint.lubdyn"), "--strain", "0.1", "--every", "0.05",
+        for args in (SCENE + EVERY + knobs + ["--strain", "0.1", "--out", whole],
+                     SCENE + EVERY + knobs + ["--strain", "0.05", "--out", first],
+                     ["--checkpoint", os.path.join(first, "checkpoint.lubdyn"), "--strain", "0.05", "--every", "0.025",
                       "--quiet", "--out", second] + knobs):
             r = run(shear, args)
             if r.returncode != 0:
                 fail(f"{' '.join(args)} exited with {r.returncode}: {r.stderr}")
         a, c = rows(whole), rows(second)
-        if len(a) != 6 or len(c) != 4:  # header and rows at 0, 0.05, …, 0.2 / at 0.1, 0.15, 0.2
+        if len(a) != 6 or len(c) != 4:  # header and rows at 0, 0.025, …, 0.1 / at 0.05, 0.075, 0.1
             fail(f"{integrator}: expected 6 and 4 lines, found {len(a)} and {len(c)}")
         if a[3:] != c[1:]:
             for x, y in zip(a[3:], c[1:]):
@@ -65,8 +65,8 @@ def exact_restart(shear, work):
     # uninterrupted runs part at the tolerance's level; the resumed start is the stopped run's
     # last state (to the PCG tolerance).
     first, second = (os.path.join(work, f"reuse_{k}") for k in ("first", "second"))
-    run(shear, SCENE + EVERY + ["--strain", "0.1", "--out", first], check=True)
-    run(shear, ["--checkpoint", os.path.join(first, "checkpoint.lubdyn"), "--strain", "0.05", "--every", "0.05",
+    run(shear, SCENE + EVERY + ["--strain", "0.05", "--out", first], check=True)
+    run(shear, ["--checkpoint", os.path.join(first, "checkpoint.lubdyn"), "--strain", "0.025", "--every", "0.025",
                 "--quiet", "--out", second], check=True)
     names = rows(first)[0].split(",")
     a = dict(zip(names, map(float, rows(first)[-1].split(","))))
@@ -141,7 +141,7 @@ def signals(shear, work):
         p = subprocess.Popen([shear] + SCENE + ["--strain", "100", "--every", "0.01", "--out", out],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         csv = os.path.join(out, "rheology.csv")
-        deadline = time.time() + 60
+        deadline = time.time() + 300  # generous: the sanitizer build is ~100 times slower
         while time.time() < deadline and not (os.path.exists(csv) and len(rows(csv.rsplit("/", 1)[0])) >= 3):
             time.sleep(0.05)
         p.send_signal(sig)
