@@ -68,12 +68,16 @@ private:
 
 namespace {
 
-std::size_t count_of(const Reader& reader, const std::string& word, const char* what) {
+// Counts and indices fit 32 bits (particles are indexed by std::uint32_t); a step count may
+// pass that in a long run, up to 2^53, where doubles stop counting exactly.
+std::uint64_t count_of(const Reader& reader, const std::string& word, const char* what,
+                       double largest = static_cast<double>(std::numeric_limits<std::uint32_t>::max())) {
     const double n = reader.number(word, what);
-    if (n < 0.0 || n != std::floor(n) || n > static_cast<double>(std::numeric_limits<std::uint32_t>::max())) {
-        reader.fail(std::string(what) + " '" + word + "' is not a non-negative integer");
+    if (n < 0.0 || n != std::floor(n) || n > largest) {
+        reader.fail(std::string(what) + " '" + word + "' is not a non-negative integer (at most " +
+                    std::to_string(static_cast<std::uint64_t>(largest)) + ")");
     }
-    return static_cast<std::size_t>(n);
+    return static_cast<std::uint64_t>(n);
 }
 
 // The format version after the header keyword, one of 1 … newest.
@@ -173,7 +177,7 @@ CheckpointRecord parse_checkpoint(std::istream& in, const std::string& source) {
     if (expect_header(reader, "lubdyn-checkpoint", 2) == 2) {
         ClockRecord clock;
         clock.time = reader.number(reader.expect("time", 1)[1], "time");
-        clock.steps = count_of(reader, reader.expect("steps", 1)[1], "step count");
+        clock.steps = count_of(reader, reader.expect("steps", 1)[1], "step count", 9007199254740992.0);
         clock.last_dt = reader.number(reader.expect("last_dt", 1)[1], "last_dt");
         clock.solved_dt = reader.number(reader.expect("solved_dt", 1)[1], "solved_dt");
         clock.offset = reader.number(reader.expect("offset", 1)[1], "offset");

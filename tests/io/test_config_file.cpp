@@ -117,6 +117,9 @@ TEST_CASE("checkpoint: format 2 keeps the run's clock and parameters; format 1 i
     const std::string clock = "lubdyn-checkpoint 2\ntime 1\nsteps 10\nlast_dt 1e-4\nsolved_dt 1e-4\noffset 0\n";
     CHECK(!parse_ck("lubdyn-checkpoint 1\n" + body).clock.has_value());
     CHECK(parse_ck(clock + "parameters 1\nmu 1\n" + body).parameters.size() == 1);
+    // A long run passes 2^32 steps: its checkpoint still reads back.
+    CHECK(parse_ck("lubdyn-checkpoint 2\ntime 1\nsteps 5000000000\nlast_dt 1e-4\nsolved_dt 1e-4\noffset 0\nparameters 0\n" + body)
+              .clock->steps == 5000000000ull);
     CHECK_THROWS_WITH(parse_ck(clock + "parameters 2\nmu 1\nmu 2\n" + body), Contains("test.ckpt:9") && Contains("twice"));
     CHECK_THROWS_WITH(parse_ck(clock + "parameters 1\nmu\n" + body), Contains("name value"));
     CHECK_THROWS_WITH(parse_ck("lubdyn-checkpoint 2\ntime -1\nsteps 1\nlast_dt 0\nsolved_dt 0\noffset 0\nparameters 0\n" + body),
