@@ -17,9 +17,12 @@ int main(int argc, char** argv) {
         // A starting file decides the dimension (L_z = 0 is a monolayer).
         if (!p.config.empty()) p.dim = lubdyn::io::read_config(p.config).dimension();
         if (!p.checkpoint.empty()) p.dim = lubdyn::io::read_checkpoint(p.checkpoint).config.dimension();
-        const bool squeeze = p.lubrication == "squeeze";
-        if (p.dim == 3) return squeeze ? shear::run<3, lubdyn::SqueezeOnly>(p) : shear::run<3, lubdyn::SqueezeTangential>(p);
-        return squeeze ? shear::run<2, lubdyn::SqueezeOnly>(p) : shear::run<2, lubdyn::SqueezeTangential>(p);
+        auto run = [&]<int D>() {
+            if (p.lubrication == "none") return shear::run<D, lubdyn::NoLubrication>(p);
+            if (p.lubrication == "squeeze") return shear::run<D, lubdyn::SqueezeOnly>(p);
+            return shear::run<D, lubdyn::SqueezeTangential>(p);
+        };
+        return p.dim == 3 ? run.operator()<3>() : run.operator()<2>();
     } catch (const std::exception& e) {
         std::fprintf(stderr, "lubdyn-shear: %s\n", e.what());
         return 1;

@@ -23,7 +23,9 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     app.add_option("--integrator", p.integrator,
                    "euler, pc (mid-point predictor-corrector) or implicit (Euler with linearly implicit contact springs)")
         ->check(CLI::IsMember({"euler", "pc", "implicit"}));
-    app.add_option("--lubrication", p.lubrication, "squeeze or tangential")->check(CLI::IsMember({"squeeze", "tangential"}));
+    app.add_option("--lubrication", p.lubrication,
+                   "squeeze, tangential, or none (Stokes drag only: no pair hydrodynamics, no contact dashpot)")
+        ->check(CLI::IsMember({"squeeze", "tangential", "none"}));
     app.add_option("--strain", p.strain, "total strain to run");
     app.add_option("--seed", p.seed, "random seed of the initial configuration");
     auto* config = app.add_option("--config", p.config, "start from this configuration file instead of generating one");

@@ -245,6 +245,27 @@ TEST_CASE("implicit contacts: a spring pressed against its dashpot relaxes at th
     }
 }
 
+TEST_CASE("no lubrication: a spring relaxes against the drag alone, at the exact rate", "[implicit]") {
+    // Without lubrication the stacked pair has no dashpot: dδ/dt = −λ δ with λ = 2 k_n ā / 1
+    // (drag 1 on each sphere). Explicit Euler multiplies δ by 1 − λΔt per step, the linearly
+    // implicit scheme divides it by 1 + λΔt; both exactly, the geometry being linear along z.
+    const double kn = 1e3, overlap = 1e-3, lambda = 2.0 * kn, dt = 0.3 / lambda;
+    Simulation ex(stacked_pair(overlap), Lubrication<NoLubrication>{}, Frictionless{.kn = kn}, Euler{}, FixedStep{.dt = dt});
+    Simulation im(stacked_pair(overlap), Lubrication<NoLubrication>{}, Frictionless{.kn = kn}, LinearlyImplicitEuler{},
+                  FixedStep{.dt = dt});
+    double explicit_overlap = overlap, implicit_overlap = overlap;
+    for (int k = 0; k < 5; ++k) {
+        ex.step();
+        im.step();
+        explicit_overlap *= 1.0 - lambda * dt;
+        implicit_overlap /= 1.0 + lambda * dt;
+        CHECK(overlap_of(ex) == Approx(explicit_overlap).epsilon(1e-9));
+        CHECK(overlap_of(im) == Approx(implicit_overlap).epsilon(1e-9));
+    }
+    CHECK(ex.velocity_hydro().norm() == 0.0);
+    CHECK(ex.velocity_solver().factorizations() == 0);
+}
+
 TEST_CASE("implicit contacts: a sticking tangential spring relaxes at its exact rate, with rotations", "[implicit]") {
     // The stacked pair with a stretch along x: the spring k_t ā ξ pulls i along +x and j along
     // −x and turns both about +y. ξ relaxes as dξ/dt = −k_t ā (J_t R_FU⁻¹ J_tᵀ) ξ; the rate

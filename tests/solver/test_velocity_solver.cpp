@@ -103,3 +103,26 @@ TEST_CASE("velocity solve: an isolated sphere moves with the flow", "[solver]") 
     CHECK(v[6] == Approx(2.0));
     CHECK(v[11] == Approx(1.0 / (4.0 / 3.0 * 1.4 * 1.4 * 1.4)));
 }
+
+TEST_CASE("velocity solve: without lubrication R_FU is the drag, inverted with no factorization", "[solver]") {
+    // Dense and touching, yet each particle only feels its own Stokes drag: V = F/(6πη₀a) and
+    // Ω − Ω∞ = T/(8πη₀a³), and the imposed strain moves nothing relative to the flow.
+    const auto c = init::random_bidisperse<3>({.n = 80, .phi = 0.58, .seed = 4});
+    PairList<3> list({.max_gap = Lubrication<NoLubrication>{}.range()});
+    list.build(c.box, c.particles.position, c.particles.radius);
+    REQUIRE(!list.pairs().empty());
+    VelocitySolver<3, NoLubrication> vs;
+    vs.update(c.box, c.particles.position, c.particles.radius, list.pairs());
+    CHECK(vs.strain_force().norm() == 0.0);
+    const Eigen::VectorXd f = Eigen::VectorXd::Random(6 * 80);
+    const Eigen::VectorXd v = vs.velocities(f);
+    for (std::size_t i = 0; i < 80; ++i) {
+        const double a = c.particles.radius[i];
+        for (int k = 0; k < 6; ++k) {
+            const auto row = static_cast<Eigen::Index>(6 * i) + k;
+            CHECK(v[row] == Approx(f[row] / (k < 3 ? a : 4.0 / 3.0 * a * a * a)).epsilon(1e-14));
+        }
+    }
+    CHECK(vs.factorizations() == 0);
+    CHECK(vs.analyses() == 0);
+}

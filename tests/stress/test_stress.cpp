@@ -67,6 +67,27 @@ TEST_CASE("stress: frictionless contacts are purely normal; friction adds the ta
           1e-12 * virial.norm());
 }
 
+TEST_CASE("stress: without lubrication the particle stress is the springs' virial alone", "[stress]") {
+    auto c = init::random_bidisperse<3>({.n = 70, .phi = 0.57, .seed = 3});
+    Simulation sim(c, Lubrication<NoLubrication>{}, Coulomb{.kn = 1e4, .kt = 5e3, .mu = 1.0}, Euler{},
+                   MaxDisplacement{.d_max = 1e-3});
+    for (int k = 0; k < 50; ++k) sim.step();
+    REQUIRE(sim.contact_count() > 0);
+    const StressComponents s = stress_of(sim);
+    // The virial Σ r F of the spring forces, by hand (6π/V converts to units of η₀γ̇).
+    Mat3 virial = Mat3::Zero();
+    sim.for_each_contact([&](const Pair&, const PairGeometry& g, const Coulomb::State& st) {
+        const Vec3 f = sim.contact_force(g, st).total();
+        virial += 0.5 * (g.r * f.transpose() + f * g.r.transpose());
+    });
+    virial *= 6.0 * std::numbers::pi / sim.box().volume();
+    CHECK((s.contact_normal + s.contact_tangential - virial).norm() < 1e-12 * virial.norm());
+    CHECK(s.hydro_lubrication.norm() == 0.0);
+    CHECK(s.contact_lubrication.norm() == 0.0);
+    CHECK(s.reduced_hydro.norm() == 0.0);
+    CHECK((s.total() - s.solvent - virial).norm() < 1e-12 * virial.norm());
+}
+
 TEST_CASE("stress: the contact virial across the sheared boundary uses the image vector", "[stress]") {
     // i near the top, j near the bottom: j's image above i is shifted by the offset.
     Configuration<3> c{LeesEdwardsBox<3>(Vec3(20, 20, 20), 0.3), {}};  // offset 6

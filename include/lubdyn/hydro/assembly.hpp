@@ -55,6 +55,7 @@ void assemble_resistance(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box
     R.set_zero();
     strain_force.setZero(static_cast<Eigen::Index>(positions.size() * dofs));
     for (std::size_t i = 0; i < positions.size(); ++i) R.add_diagonal(i, drag_block<D>(radii[i]));
+    if constexpr (!Lubrication<M>::lubricated) return;  // R_FU is the drag, R_FE : E∞ = 0
     for_each_lubricated_pair(lub, box, positions, radii, pairs,
                              [&](std::size_t k, const PairGeometry&, const PairLubrication<M>& op) {
         const Pair& p = pairs[k];

@@ -16,10 +16,15 @@ struct SqueezeOnly {};
 /// \brief Squeeze plus tangential lubrication: also Y^A, Y^B, Y^C, Y^G, Y^H, Y^M with the
 /// logarithmic term (the reference code's default).
 struct SqueezeTangential {};
+/// \brief No lubrication: the one-body Stokes drag is the only hydrodynamics, as in
+/// overdamped soft-sphere models. R_FU is diagonal, R_FE : E∞ = 0, and the contacts have no
+/// dashpot (the drag is the only dissipation).
+struct NoLubrication {};
 
 /// \brief A lubrication model tag.
 template <class M>
-concept LubricationModel = std::same_as<M, SqueezeOnly> || std::same_as<M, SqueezeTangential>;
+concept LubricationModel =
+    std::same_as<M, SqueezeOnly> || std::same_as<M, SqueezeTangential> || std::same_as<M, NoLubrication>;
 
 /// \brief The two gap functions of the regularized lubrication: c₁ multiplies X terms,
 /// c_L the Y terms.
@@ -38,6 +43,8 @@ struct Lubrication {
     using model = M;
     /// Whether the tangential (Y) terms are kept, at compile time.
     static constexpr bool tangential = std::same_as<M, SqueezeTangential>;
+    /// Whether pairs lubricate at all; without, R_FU is the diagonal drag.
+    static constexpr bool lubricated = !std::same_as<M, NoLubrication>;
 
     double delta = 1e-3;  ///< regularization δ, added to the reduced gap ξ in c₁ = 1/(ξ + δ)
     double max_gap = 0.5; ///< interaction range ξ_max (reduced gap)
@@ -48,11 +55,18 @@ struct Lubrication {
         require_in_range("max_gap", max_gap, 0.0, 10.0);
     }
 
-    /// \brief Whether a pair at reduced gap ξ lubricates.
-    bool active(double xi) const { return xi < max_gap; }
+    /// \brief Whether a pair at reduced gap ξ lubricates; without lubrication, the pairs the
+    /// pair loops visit are the contacts (ξ ≤ 0), whose lubrication is zero.
+    bool active(double xi) const { return lubricated ? xi < max_gap : xi <= 0.0; }
 
-    /// \brief c₁ and c_L at reduced gap ξ (only meaningful while `active(xi)`).
+    /// \brief The reduced gap up to which pairs interact: ξ_max, or 0 (contacts only) without
+    /// lubrication. The pair list's range.
+    double range() const { return lubricated ? max_gap : 0.0; }
+
+    /// \brief c₁ and c_L at reduced gap ξ (only meaningful while `active(xi)`); 0 without
+    /// lubrication.
     GapFunctions gap_functions(double xi) const {
+        if (!lubricated) return {};
         if (xi <= 0.0) return {1.0 / delta, std::log(1.0 / delta)};
         const double c1 = 1.0 / (xi + delta);
         return {c1, c1 > 1.0 ? std::log(c1) : 0.0};
@@ -100,7 +114,7 @@ inline LeadingCoefficients leading_coefficients(double l) {
 /// Index [α][β] with 0 = particle i, 1 = particle j. The [0][·] entries use λ = a_j/a_i and
 /// a_i; the [1][1] and [1][0] entries are the swapped pair's 11 and 12 (λ → 1/λ, scaled with
 /// a_j), with a minus sign for B and G, which are odd in n. For `SqueezeOnly` the Y entries
-/// are never computed and stay 0.
+/// are never computed and stay 0; for `NoLubrication` none is.
 template <LubricationModel M>
 struct PairScalars {
     double XA[2][2]{}, XG[2][2]{}, XM[2][2]{};
@@ -109,6 +123,7 @@ struct PairScalars {
     PairScalars() = default;
 
     PairScalars(double ai, double aj, GapFunctions g) {
+        if constexpr (!Lubrication<M>::lubricated) return;
         const LeadingCoefficients ci = leading_coefficients(aj / ai);
         const LeadingCoefficients cj = leading_coefficients(ai / aj);
         const double a[2] = {ai, aj};

@@ -62,7 +62,7 @@ public:
     Simulation(Configuration<D> config, Lubrication<M> lubrication, C contact, Scheme scheme, Control control,
                S solver = S{}, SimulationOptions options = {})
         : config_(std::move(config)), contact_(contact), scheme_(scheme), control_(control),
-          pairs_({.max_gap = lubrication.max_gap, .skin = options.skin}),
+          pairs_({.max_gap = lubrication.range(), .skin = options.skin}),
           solver_(lubrication, std::move(solver)) {
         contact_.validate();
         if constexpr (requires(const Scheme& sc) { sc.validate(); }) scheme_.validate();

@@ -25,6 +25,7 @@ using DefaultLinearSolver = EigenCholesky;
 /// V = U − U∞ (dofs per particle: (U, Ω − Ω∞), or (U_x, U_y, Ω_z − Ω∞_z) in 2D) for the
 /// imposed shear plus any external forces and torques, with one factorization for any number
 /// of right-hand sides. The symbolic analysis is redone only when the pair pattern changes.
+/// Without lubrication R_FU is the diagonal drag and is inverted directly, no factorization.
 template <int D, LubricationModel M, LinearSolver S = DefaultLinearSolver>
 class VelocitySolver {
 public:
@@ -44,7 +45,14 @@ public:
             ScopedTimer t(times_.assembly);
             assemble_resistance(lub_, box, positions, radii, pairs, shear_rate_of_strain(), R_, strain_force_);
         }
-        factorize(solver_, R_, analysed_version_, box, positions, radii, pairs);
+        if constexpr (diagonal) {
+            inverse_drag_.resize(static_cast<Eigen::Index>(radii.size() * dofs));
+            for (std::size_t i = 0; i < radii.size(); ++i) {
+                inverse_drag_.segment<dofs>(static_cast<Eigen::Index>(i * dofs)) = drag_block<D>(radii[i]).diagonal().cwiseInverse();
+            }
+        } else {
+            factorize(solver_, R_, analysed_version_, box, positions, radii, pairs);
+        }
     }
 
     /// \brief Factorizes R_FU + A for the configuration of the last `update`, where `add(A)`
@@ -65,7 +73,8 @@ public:
     /// \brief Overwrites each column of `rhs` with R_FU⁻¹ rhs.
     void solve(Eigen::MatrixXd& rhs) const {
         ScopedTimer t(times_.solve);
-        solver_.solve(rhs);
+        if constexpr (diagonal) rhs = inverse_drag_.asDiagonal() * rhs;
+        else solver_.solve(rhs);
     }
 
     /// \brief Overwrites each column of `rhs` with (R_FU + A)⁻¹ rhs, A from `update_augmented`.
@@ -94,6 +103,8 @@ public:
     const PhaseTimes& times() const { return times_; }
 
 private:
+    static constexpr bool diagonal = !Lubrication<M>::lubricated;
+
     // Symbolic analysis when the pattern changed since the last one, then the numeric factor.
     void factorize(S& solver, const ResistanceMatrix<D>& A, std::uint64_t& analysed_version, const LeesEdwardsBox<D>& box,
                    std::span<const Vec3> positions, std::span<const double> radii, std::span<const Pair> pairs) {
@@ -133,6 +144,7 @@ private:
     mutable S augmented_solver_;
     ResistanceMatrix<D> R_, augmented_;
     Eigen::VectorXd strain_force_;
+    Eigen::VectorXd inverse_drag_;  // R_FU⁻¹ without lubrication
     std::uint64_t analysed_version_ = 0, augmented_analysed_version_ = 0;
     std::size_t analyses_ = 0;
     std::size_t factorizations_ = 0;

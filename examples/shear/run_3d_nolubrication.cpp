@@ -1,0 +1,4 @@
+// One compiled variant of lubdyn-shear; the variants build in parallel.
+#include "run.hpp"
+
+template int shear::run<3, lubdyn::NoLubrication>(const shear::Params&);
