@@ -32,3 +32,4 @@
 #include <lubdyn/stress/jamming_fit.hpp>
 #include <lubdyn/stress/pair_views.hpp>
 #include <lubdyn/solver/reused_factorization.hpp>
+#include <lubdyn/solver/translational_solver.hpp>

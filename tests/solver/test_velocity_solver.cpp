@@ -1,8 +1,11 @@
 #include <lubdyn/init/random_bidisperse.hpp>
 #include <lubdyn/solver/cholmod_solver.hpp>
+#include <lubdyn/solver/reused_factorization.hpp>
 #include <lubdyn/solver/velocity_solver.hpp>
 
 #include <catch2/catch.hpp>
+
+#include <Eigen/Cholesky>
 
 using namespace lubdyn;
 using Catch::Matchers::Contains;
@@ -125,4 +128,38 @@ TEST_CASE("velocity solve: without lubrication R_FU is the drag, inverted with n
     }
     CHECK(vs.factorizations() == 0);
     CHECK(vs.analyses() == 0);
+}
+
+TEMPLATE_TEST_CASE("velocity solve: squeeze-only lubrication factorizes the translations only and equals the full solve",
+                   "[solver]", CholmodSolver, ReusedFactorization<CholmodSolver>) {
+    // Squeeze lubrication acts along n on translations; the rotations feel only the drag.
+    // Forces and torques at random: the translational solve plus the rotations' drag must give
+    // the answer of the full dofs × dofs system, solved here densely.
+    auto check = []<int D>(const Configuration<D>& c, std::size_t n) {
+        constexpr int dofs = Dim<D>::dofs;
+        PairList<D> list;
+        list.build(c.box, c.particles.position, c.particles.radius);
+        VelocitySolver<D, SqueezeOnly, TestType> vs;
+        vs.update(c.box, c.particles.position, c.particles.radius, list.pairs());
+        const Eigen::VectorXd f = Eigen::VectorXd::Random(static_cast<Eigen::Index>(dofs * n));
+        const Eigen::MatrixXd full = vs.resistance().dense();
+        const Eigen::VectorXd rhs = vs.strain_force() + f;
+        const Eigen::VectorXd expected = full.llt().solve(rhs);
+        CHECK(relative(vs.velocities(f), expected) < 1e-11);
+        const SymmetricCsc& part = vs.linear_solver().part();
+        CHECK(part.n == static_cast<int>(D * n));
+        CHECK(static_cast<double>(part.values.size()) < 0.5 * static_cast<double>(vs.resistance().csc().values.size()));
+    };
+    check(init::random_bidisperse<3>({.n = 120, .phi = 0.58, .seed = 12}), 120);
+    check(init::random_bidisperse<2>({.n = 150, .phi = 0.78, .seed = 13}), 150);
+}
+
+TEST_CASE("velocity solve: the translational solver refuses a matrix that couples rotations", "[solver]") {
+    const auto c = init::random_bidisperse<3>({.n = 60, .phi = 0.56, .seed = 14});
+    PairList<3> list;
+    list.build(c.box, c.particles.position, c.particles.radius);
+    VelocitySolver<3, SqueezeTangential> vs;
+    vs.update(c.box, c.particles.position, c.particles.radius, list.pairs());
+    TranslationalSolver<3, CholmodSolver> reduced;
+    CHECK_THROWS_WITH(reduced.factorize(vs.resistance().csc()), Contains("couples a rotation"));
 }

@@ -8,6 +8,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 using namespace lubdyn;
@@ -86,6 +87,30 @@ TEST_CASE("stress: without lubrication the particle stress is the springs' viria
     CHECK(s.contact_lubrication.norm() == 0.0);
     CHECK(s.reduced_hydro.norm() == 0.0);
     CHECK((s.total() - s.solvent - virial).norm() < 1e-12 * virial.norm());
+}
+
+TEMPLATE_TEST_CASE("stress: squeeze-only frictionless scenes solve translations only, with the full solve's stress",
+                   "[stress]", Euler, LinearlyImplicitEuler) {
+    // Rotations stay with the flow (Ω = Ω∞) and V_H, V and the stress equal those of the full
+    // 6N system solved here densely: R_FU V_H = R_FE:E∞ and R_FU V = R_FE:E∞ + F_C, with F_C the
+    // force the velocities balance (for implicit springs F_C(x) − h K_C U, so this is the
+    // implicit system (R_FU + h K_C) V = R_FE:E∞ + F_C(x) − h K_C U∞).
+    auto c = init::random_bidisperse<3>({.n = 70, .phi = 0.57, .seed = 5});
+    Simulation sim(c, Lubrication<SqueezeOnly>{}, Frictionless{.kn = 1e4}, TestType{}, MaxDisplacement{.d_max = 1e-3});
+    for (int k = 0; k < 60; ++k) sim.step();
+    REQUIRE(sim.contact_count() > 0);
+    const auto& vs = sim.velocity_solver();
+    const Eigen::VectorXd vh = vs.resistance().dense().llt().solve(vs.strain_force());
+    const Eigen::VectorXd v = vs.resistance().dense().llt().solve(vs.strain_force() + sim.contact_force());
+    auto relative = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).norm() / b.norm(); };
+    CHECK(relative(sim.velocity_hydro(), vh) < 1e-10);
+    CHECK(relative(sim.velocity(), v) < 1e-10);
+    for (std::size_t i = 0; i < 70; ++i) CHECK(angular_part<3>(sim.velocity(), i).norm() < 1e-12);
+    const StressComponents s = stress_of(sim);
+    const StressComponents full = compute_stress(sim.lubrication(), sim.box(), sim.positions(), sim.radii(), sim.pairs(), vh,
+                                                 Eigen::VectorXd(v - vh), contact_forces_of(sim));
+    CHECK((s.total() - full.total()).norm() < 1e-10 * full.total().norm());
+    CHECK((s.reduced() - full.reduced()).norm() < 1e-10 * full.reduced().norm());
 }
 
 TEST_CASE("stress: the contact virial across the sheared boundary uses the image vector", "[stress]") {

@@ -115,6 +115,14 @@ struct Coulomb {
 static_assert(ContactLaw<Frictionless>);
 static_assert(ContactLaw<Coulomb>);
 
+/// \brief A law whose springs exert no torque, known at compile time (its
+/// `has_tangential_spring()` is a constant `false`): its stiffness K_C couples no rotation.
+template <class L>
+concept TorqueFreeContactLaw = ContactLaw<L> && requires { requires !L::has_tangential_spring(); };
+
+static_assert(TorqueFreeContactLaw<Frictionless>);
+static_assert(!TorqueFreeContactLaw<Coulomb>);
+
 /// \brief Tangential velocity of j's contact point relative to i's, for the relative
 /// velocity du = U_j − U_i (the image's, with its affine part) and angular velocities;
 /// lever arms a_i n and −a_j n.

@@ -136,7 +136,7 @@ public:
     const Lubrication<M>& lubrication() const { return solver_.lubrication(); }
     const C& contact_law() const { return contact_; }
     const Control& step_control() const { return control_; }
-    const VelocitySolver<D, M, S>& velocity_solver() const { return solver_; }
+    const VelocitySolver<D, M, S, TorqueFreeContactLaw<C>>& velocity_solver() const { return solver_; }
 
     /// \brief Calls `f(pair, geometry, state)` for every touching pair (ξ ≤ 0).
     template <class F>
@@ -484,7 +484,7 @@ private:
     Scheme scheme_;
     Control control_;
     PairList<D> pairs_;
-    VelocitySolver<D, M, S> solver_;
+    VelocitySolver<D, M, S, TorqueFreeContactLaw<C>> solver_;
     ContactHistory<ContactState> history_;
     Eigen::VectorXd v_, v_hydro_, v_contact_, f_contact_;
     double solved_dt_ = 0.0;                            // h of linearly implicit springs

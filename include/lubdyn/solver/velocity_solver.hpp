@@ -6,6 +6,7 @@
 #include <lubdyn/hydro/assembly.hpp>
 #include <lubdyn/solver/eigen_solver.hpp>
 #include <lubdyn/solver/linear_solver.hpp>
+#include <lubdyn/solver/translational_solver.hpp>
 #ifdef LUBDYN_HAVE_CHOLMOD
 #include <lubdyn/solver/cholmod_solver.hpp>
 #endif
@@ -21,18 +22,30 @@ using DefaultLinearSolver = CholmodSolver;
 using DefaultLinearSolver = EigenCholesky;
 #endif
 
+/// \brief The policy that solves R_FU of model M with S. Squeeze-only lubrication leaves the
+/// rotations to the one-body drag, so only the translations are factorized.
+template <int D, LubricationModel M, LinearSolver S>
+using ResistanceSolver = std::conditional_t<std::same_as<M, SqueezeOnly>, TranslationalSolver<D, S>, S>;
+
 /// \brief Assembles and factorizes R_FU for a configuration, then returns velocities
 /// V = U − U∞ (dofs per particle: (U, Ω − Ω∞), or (U_x, U_y, Ω_z − Ω∞_z) in 2D) for the
 /// imposed shear plus any external forces and torques, with one factorization for any number
 /// of right-hand sides. The symbolic analysis is redone only when the pair pattern changes.
-/// Without lubrication R_FU is the diagonal drag and is inverted directly, no factorization.
-template <int D, LubricationModel M, LinearSolver S = DefaultLinearSolver>
+/// Without lubrication R_FU is the diagonal drag and is inverted directly, no factorization;
+/// with squeeze-only lubrication only its translational part is factorized. `TorqueFreeSprings`
+/// says that the blocks `update_augmented` adds couple no rotation (springs without a
+/// tangential part), so that R_FU + h K_C keeps R_FU's decoupled rotations.
+template <int D, LubricationModel M, LinearSolver S = DefaultLinearSolver, bool TorqueFreeSprings = false>
 class VelocitySolver {
 public:
     static constexpr int dofs = Dim<D>::dofs;
+    /// Whether the rotations of R_FU feel only the one-body drag.
+    static constexpr bool rotations_decoupled = !std::same_as<M, SqueezeTangential>;
+    using Solver = ResistanceSolver<D, M, S>;
+    using AugmentedSolver = std::conditional_t<rotations_decoupled && TorqueFreeSprings, TranslationalSolver<D, S>, S>;
 
     explicit VelocitySolver(Lubrication<M> lubrication = {}, S solver = S{})
-        : lub_(lubrication), solver_(std::move(solver)), augmented_solver_(solver_) {
+        : lub_(lubrication), solver_(solver), augmented_solver_(solver) {
         lub_.validate();
     }
 
@@ -96,7 +109,7 @@ public:
     /// \brief R_FU + A of the last `update_augmented`.
     const ResistanceMatrix<D>& augmented_resistance() const { return augmented_; }
     const Lubrication<M>& lubrication() const { return lub_; }
-    const S& linear_solver() const { return solver_; }
+    const Solver& linear_solver() const { return solver_; }
     std::size_t analyses() const { return analyses_; }
     std::size_t factorizations() const { return factorizations_; }
     /// \brief Time spent in assembly, analysis, factorization and solves so far.
@@ -106,7 +119,8 @@ private:
     static constexpr bool diagonal = !Lubrication<M>::lubricated;
 
     // Symbolic analysis when the pattern changed since the last one, then the numeric factor.
-    void factorize(S& solver, const ResistanceMatrix<D>& A, std::uint64_t& analysed_version, const LeesEdwardsBox<D>& box,
+    template <LinearSolver L>
+    void factorize(L& solver, const ResistanceMatrix<D>& A, std::uint64_t& analysed_version, const LeesEdwardsBox<D>& box,
                    std::span<const Vec3> positions, std::span<const double> radii, std::span<const Pair> pairs) {
         if (A.pattern_version() != analysed_version) {
             ScopedTimer t(times_.analysis);
@@ -140,8 +154,8 @@ private:
     }
 
     Lubrication<M> lub_;
-    mutable S solver_;  // solving updates a solver's caches
-    mutable S augmented_solver_;
+    mutable Solver solver_;  // solving updates a solver's caches
+    mutable AugmentedSolver augmented_solver_;
     ResistanceMatrix<D> R_, augmented_;
     Eigen::VectorXd strain_force_;
     Eigen::VectorXd inverse_drag_;  // R_FU⁻¹ without lubrication
