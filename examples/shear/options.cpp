@@ -40,6 +40,10 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     app.add_option("--every", p.every, "output interval in strain");
     app.add_option("--steady-from", p.steady_from, "strain (from the start) where steady-state averages begin")
         ->default_str("strain/2");
+    app.add_option("--sample", p.sample,
+                   "strain between samples of the steady-state averages and angular distributions (the stress "
+                   "is computed only on sampled and output steps); 0 samples every step")
+        ->default_str("every/10");
     app.add_option("--threads", p.threads, "threads for the sparse Cholesky (OpenMP and OpenBLAS)");
     app.add_option("--solver", p.solver,
                    "reuse: PCG preconditioned with an earlier Cholesky factor (relative residual --tolerance); "

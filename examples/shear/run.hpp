@@ -114,6 +114,9 @@ lubdyn::io::CheckpointRecord checkpoint_of(const Sim& sim, const std::vector<lub
     return c;
 }
 
+// Strain between samples of the steady averages: every/10 unless given.
+inline double sample_interval(const Params& p) { return p.sample < 0.0 ? 0.1 * p.every : p.sample; }
+
 // dt, steps, contacts, max_overlap, then every component's observables.
 template <class Sim>
 std::vector<double> state_values(const Sim& sim) {
@@ -205,6 +208,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     param("strain", json_number(p.strain), "-");
     param("every", json_number(p.every), "strain");
     param("steady_from", json_number(steady_from), "strain");
+    param("sample", json_number(sample_interval(p)), "strain");
     param("seed", std::to_string(p.seed), "-");
     param("config", json_string(p.config), "-");
     param("checkpoint", json_string(p.checkpoint), "-");
@@ -263,6 +267,8 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
     check_overlap();
 
     lubdyn::SteadyAverager avg(now.size() - 2, steady_from, p.every);
+    const double sample = sample_interval(p);
+    double sampled_at = sim.strain();  // the strain of `now`
     lubdyn::AngularDistribution angular;
     auto in_window = [&] { return sim.strain() >= steady_from - tolerance; };
     std::vector<lubdyn::PairNormalForce> pairs_now;
@@ -287,15 +293,20 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
         for (double k = first_output; target - sim.strain() > tolerance; k += 1.0) {
             const double stop = std::min(k * p.every, target);
             while (stop - sim.strain() > tolerance && !stop_requested()) {
-                const double s0 = sim.strain();
-                const bool was_in_window = in_window();
-                sim.step(stop - s0);
-                avg.add(s0, sim.last_dt(), std::span<const double>(now).subspan(2));
-                if (was_in_window) angular.add(pairs_now, now[eta_r_column], sim.last_dt());
-                now = state_values(sim);
-                check_overlap();
+                sim.step(stop - sim.strain());
                 const bool at_output = stop - sim.strain() <= tolerance;
-                if (in_window() || (p.pair_snapshots && at_output)) pairs_now = lubdyn::pair_normal_forces_of(sim);
+                // The stress of the last sample stands for the strain up to this one; between
+                // samples no stress is computed (nor the split V_H, V_C it needs).
+                if (at_output || sim.strain() - sampled_at >= sample - tolerance) {
+                    const bool was_in_window = sampled_at >= steady_from - tolerance;
+                    const double weight = sim.strain() - sampled_at;
+                    avg.add(sampled_at, weight, std::span<const double>(now).subspan(2));
+                    if (was_in_window) angular.add(pairs_now, now[eta_r_column], weight);
+                    now = state_values(sim);
+                    sampled_at = sim.strain();
+                    check_overlap();
+                    if (in_window() || (p.pair_snapshots && at_output)) pairs_now = lubdyn::pair_normal_forces_of(sim);
+                }
                 progress.update(sim.strain(), sim.steps() - steps_before);
             }
             if (stop_requested()) {
@@ -357,6 +368,7 @@ int run(const Params& p) {
     using namespace lubdyn;
     require_non_negative("mu", p.mu);
     require_in_range("every", p.every, 0.0, 1e6);
+    if (p.sample >= 0.0) require_parameter(p.sample <= p.every, "sample", p.sample, "in [0, every] (0: each step)");
     require_positive("strain", p.strain);
     require_parameter(p.threads >= 1, "threads", p.threads, ">= 1");
     const double kt = p.kt < 0.0 ? 0.5 * p.kn : p.kt;

@@ -29,6 +29,7 @@ struct Params {
     std::filesystem::path out = "shear-out";
     double every = 0.02;
     double steady_from = -1.0;  // < 0: strain/2
+    double sample = -1.0;       // strain between samples of the averages; < 0: every/10, 0: each step
     int threads = 1;
     std::string solver = "reuse";
     double tolerance = 1e-10;  // PCG relative residual of --solver reuse

@@ -36,10 +36,13 @@ struct RunClock {
 /// The state is always consistent: positions, contact states, spring forces and the
 /// velocities solved for them belong to the same instant. The velocity relative to the
 /// imposed flow is split by what drives it, V = V_H + V_C, with V_H = R_FU⁻¹ (R_FE : E∞) and
-/// V_C = R_FU⁻¹ F_C (MODEL.md section 7). With explicit springs F_C is the springs' force and
-/// one factorization serves both; with linearly implicit springs (MODEL.md section 6) V solves
-/// (R_FU + h K_C) V = R_FE:E∞ + F_C − h K_C U∞, and F_C is the springs' force at the end of
-/// the step, F_C(x) − h K_C U, which R_FU V_C balances. A step takes Δt from the step
+/// V_C = R_FU⁻¹ F_C (MODEL.md section 7). A step needs V only, which it solves for in one
+/// system: R_FU V = R_FE:E∞ + F_C with explicit springs, where F_C is the springs' force, and
+/// (R_FU + h K_C) V = R_FE:E∞ + F_C − h K_C U∞ with linearly implicit springs (MODEL.md section
+/// 6), where F_C is the springs' force at the end of the step, F_C(x) − h K_C U, which R_FU V_C
+/// balances. The split is solved for when asked (`velocity_hydro`, `velocity_contact`: the
+/// stress asks, on the steps it is written), so the other steps solve one right-hand side, and
+/// with implicit springs do not factorize R_FU at all. A step takes Δt from the step
 /// control (and the scheme), moves the particles and the Lees–Edwards offset, commits the
 /// contact states, then solves at the new positions. Observers (any callables taking the
 /// simulation) run after each step; the simulation itself does no I/O.
@@ -105,10 +108,18 @@ public:
     std::span<const Pair> pairs() const { return pairs_.pairs(); }
     /// \brief Contact states (empty for a law without history).
     const ContactHistory<ContactState>& contact_history() const { return history_; }
-    /// \brief V_H = R_FU⁻¹ (R_FE : E∞), the motion driven by the imposed flow.
-    const Eigen::VectorXd& velocity_hydro() const { return v_hydro_; }
-    /// \brief V_C = R_FU⁻¹ F_C, the motion driven by the contact springs.
-    const Eigen::VectorXd& velocity_contact() const { return v_contact_; }
+    /// \brief V_H = R_FU⁻¹ (R_FE : E∞), the motion driven by the imposed flow; solved for at
+    /// the first call after a step.
+    /// \throws NumericalError if it is not finite.
+    const Eigen::VectorXd& velocity_hydro() const {
+        split_velocity();
+        return v_hydro_;
+    }
+    /// \brief V_C = V − V_H = R_FU⁻¹ F_C, the motion driven by the contact springs.
+    const Eigen::VectorXd& velocity_contact() const {
+        split_velocity();
+        return v_contact_;
+    }
     /// \brief V = U − U∞ = V_H + V_C.
     const Eigen::VectorXd& velocity() const { return v_; }
     /// \brief Spring forces and torques F_C on each particle that the velocities balance,
@@ -241,6 +252,7 @@ public:
         const Configuration<D> start_config = config_;
         const ContactHistory<ContactState> start_history = history_;
         const Eigen::VectorXd start_v = v_, start_vh = v_hydro_, start_vc = v_contact_, start_fc = f_contact_;
+        const bool start_split = split_;
         const double start_solved_dt = solved_dt_;
         const ContactHistory<ContactForce> start_end_of_step_forces = end_of_step_forces_;
         try {
@@ -270,6 +282,7 @@ public:
             v_ = start_v;
             v_hydro_ = start_vh;
             v_contact_ = start_vc;
+            split_ = start_split;
             f_contact_ = start_fc;
             pairs_.build(config_.box, positions(), radii());
             throw;
@@ -399,29 +412,42 @@ private:
                 add(f_contact_, p.j, -fi, tj);
             });
         }
-        solver_.update(config_.box, positions(), radii(), pairs_.pairs());
+        split_ = false;
         if constexpr (Scheme::implicit_contacts) {
+            solver_.assemble(config_.box, positions(), radii(), pairs_.pairs());  // R_FU waits for the split
             solve_implicit();
         } else {
-            // One factorization of R_FU for both right-hand sides.
-            Eigen::MatrixXd rhs(static_cast<Eigen::Index>(n * dofs), 2);
-            rhs.col(0) = solver_.strain_force();
-            rhs.col(1) = f_contact_;
+            solver_.update(config_.box, positions(), radii(), pairs_.pairs());
+            Eigen::MatrixXd rhs = solver_.strain_force() + f_contact_;
             solver_.solve(rhs);
-            v_hydro_ = rhs.col(0);
-            v_contact_ = rhs.col(1);
-            v_ = v_hydro_ + v_contact_;
+            v_ = rhs.col(0);
         }
-        if (!v_.allFinite() || !v_hydro_.allFinite()) {
-            throw NumericalError("velocities are not finite at strain " + std::to_string(strain()) + " after " +
+        require_finite(v_, "velocities");
+    }
+
+    // V_H from R_FU (factorized now if the step did not need it), and V_C = V − V_H.
+    void split_velocity() const {
+        if (split_) return;
+        if (!solver_.factorized()) solver_.factorize(config_.box, positions(), radii(), pairs_.pairs());
+        Eigen::MatrixXd vh = solver_.strain_force();
+        solver_.solve(vh);
+        require_finite(vh.col(0), "velocities V_H");
+        v_hydro_ = vh.col(0);
+        v_contact_ = v_ - v_hydro_;
+        split_ = true;
+    }
+
+    void require_finite(const Eigen::VectorXd& v, const char* what) const {
+        if (!v.allFinite()) {
+            throw NumericalError(std::string(what) + " are not finite at strain " + std::to_string(strain()) + " after " +
                                  std::to_string(steps_) + " steps");
         }
     }
 
-    // Linearly implicit springs over the step h = solved_dt_: V from R_FU + h K_C, V_H from
-    // R_FU, and F_C becomes the spring force at the end of the step, F_C(x) − h K_C U, so that
-    // R_FU V_C = F_C with V_C = V − V_H (the implicit term is a contact force). Each pair's part
-    // of it is kept for the stress.
+    // Linearly implicit springs over the step h = solved_dt_: V from R_FU + h K_C, and F_C
+    // becomes the spring force at the end of the step, F_C(x) − h K_C U, so that R_FU V_C = F_C
+    // with V_C = V − V_H (the implicit term is a contact force). Each pair's part of it is kept
+    // for the stress.
     void solve_implicit() {
         struct Spring {
             std::size_t k;  // index in the pair list and R_FU's pattern
@@ -450,11 +476,7 @@ private:
         });
         Eigen::MatrixXd v = solver_.strain_force() + rhs_contact;
         solver_.solve_augmented(v);
-        Eigen::MatrixXd vh = solver_.strain_force();
-        solver_.solve(vh);
         v_ = v.col(0);
-        v_hydro_ = vh.col(0);
-        v_contact_ = v_ - v_hydro_;
         ScopedTimer t(contact_time_);
         end_of_step_forces_.clear();
         for (const Spring& sp : springs) {
@@ -484,9 +506,11 @@ private:
     Scheme scheme_;
     Control control_;
     PairList<D> pairs_;
-    VelocitySolver<D, M, S, TorqueFreeContactLaw<C>> solver_;
+    mutable VelocitySolver<D, M, S, TorqueFreeContactLaw<C>> solver_;  // the split solves on demand
     ContactHistory<ContactState> history_;
-    Eigen::VectorXd v_, v_hydro_, v_contact_, f_contact_;
+    Eigen::VectorXd v_, f_contact_;
+    mutable Eigen::VectorXd v_hydro_, v_contact_;
+    mutable bool split_ = false;  // whether v_hydro_ and v_contact_ belong to v_
     double solved_dt_ = 0.0;                            // h of linearly implicit springs
     ContactHistory<ContactForce> end_of_step_forces_;  // their F_C − h K_C U, pair by pair
     double time_ = 0.0;

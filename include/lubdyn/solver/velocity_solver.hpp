@@ -54,19 +54,36 @@ public:
     /// definite, for example at non-finite positions.
     void update(const LeesEdwardsBox<D>& box, std::span<const Vec3> positions, std::span<const double> radii,
                 std::span<const Pair> pairs) {
-        {
-            ScopedTimer t(times_.assembly);
-            assemble_resistance(lub_, box, positions, radii, pairs, shear_rate_of_strain(), R_, strain_force_);
-        }
+        assemble(box, positions, radii, pairs);
+        factorize(box, positions, radii, pairs);
+    }
+
+    /// \brief Assembles R_FU and R_FE : E∞ without factorizing: for a step that solves only
+    /// R_FU + A (`update_augmented`), R_FU's factorization can wait until it is needed.
+    void assemble(const LeesEdwardsBox<D>& box, std::span<const Vec3> positions, std::span<const double> radii,
+                  std::span<const Pair> pairs) {
+        ScopedTimer t(times_.assembly);
+        assemble_resistance(lub_, box, positions, radii, pairs, shear_rate_of_strain(), R_, strain_force_);
+        factorized_ = false;
+    }
+
+    /// \brief Factorizes R_FU of the last `assemble`, for the same configuration.
+    /// \throws NumericalError naming the particle where R_FU is not positive definite.
+    void factorize(const LeesEdwardsBox<D>& box, std::span<const Vec3> positions, std::span<const double> radii,
+                   std::span<const Pair> pairs) {
         if constexpr (diagonal) {
             inverse_drag_.resize(static_cast<Eigen::Index>(radii.size() * dofs));
             for (std::size_t i = 0; i < radii.size(); ++i) {
                 inverse_drag_.segment<dofs>(static_cast<Eigen::Index>(i * dofs)) = drag_block<D>(radii[i]).diagonal().cwiseInverse();
             }
         } else {
-            factorize(solver_, R_, analysed_version_, box, positions, radii, pairs);
+            factorize_with(solver_, R_, analysed_version_, box, positions, radii, pairs);
         }
+        factorized_ = true;
     }
+
+    /// \brief Whether R_FU of the last `assemble` is factorized.
+    bool factorized() const { return factorized_; }
 
     /// \brief Factorizes R_FU + A for the configuration of the last `update`, where `add(A)`
     /// adds blocks to A, which holds R_FU on entry (the same pattern): the matrix of a linearly
@@ -80,11 +97,13 @@ public:
             augmented_ = R_;
             add(augmented_);
         }
-        factorize(augmented_solver_, augmented_, augmented_analysed_version_, box, positions, radii, pairs);
+        factorize_with(augmented_solver_, augmented_, augmented_analysed_version_, box, positions, radii, pairs);
     }
 
     /// \brief Overwrites each column of `rhs` with R_FU⁻¹ rhs.
+    /// \throws NumericalError if R_FU is assembled but not factorized.
     void solve(Eigen::MatrixXd& rhs) const {
+        if (!factorized_) throw NumericalError("VelocitySolver::solve called before R_FU was factorized");
         ScopedTimer t(times_.solve);
         if constexpr (diagonal) rhs = inverse_drag_.asDiagonal() * rhs;
         else solver_.solve(rhs);
@@ -120,7 +139,7 @@ private:
 
     // Symbolic analysis when the pattern changed since the last one, then the numeric factor.
     template <LinearSolver L>
-    void factorize(L& solver, const ResistanceMatrix<D>& A, std::uint64_t& analysed_version, const LeesEdwardsBox<D>& box,
+    void factorize_with(L& solver, const ResistanceMatrix<D>& A, std::uint64_t& analysed_version, const LeesEdwardsBox<D>& box,
                    std::span<const Vec3> positions, std::span<const double> radii, std::span<const Pair> pairs) {
         if (A.pattern_version() != analysed_version) {
             ScopedTimer t(times_.analysis);
@@ -159,6 +178,7 @@ private:
     ResistanceMatrix<D> R_, augmented_;
     Eigen::VectorXd strain_force_;
     Eigen::VectorXd inverse_drag_;  // R_FU⁻¹ without lubrication
+    bool factorized_ = false;
     std::uint64_t analysed_version_ = 0, augmented_analysed_version_ = 0;
     std::size_t analyses_ = 0;
     std::size_t factorizations_ = 0;
