@@ -8,7 +8,8 @@
 // Prints, per tolerance: the mean and largest relative error of V = U − U∞, of η_r and of N₁
 // (errors relative to |η_r|, since N₁ crosses zero), the PCG iterations per solve and the
 // milliseconds per step of the run itself (the reference solves are not timed). its/step counts
-// the PCG iterations of a step, both right-hand sides (V_H and V_C) together.
+// the PCG iterations of a step: its solve of V and the solve of V_H that the stress of every
+// step asks for.
 #include <lubdyn/io/config_file.hpp>
 #include <lubdyn/simulation/simulation.hpp>
 #include <lubdyn/solver/cholmod_solver.hpp>

@@ -32,7 +32,7 @@ struct Params {
     double sample = -1.0;       // strain between samples of the averages; < 0: every/10, 0: each step
     int threads = 1;
     std::string solver = "reuse";
-    double tolerance = 1e-10;  // PCG relative residual of --solver reuse
+    double tolerance = 1e-6;  // PCG relative residual of --solver reuse
     double skin = 0.3;
     bool force = false;  // resume a checkpoint with different physics parameters
     bool pair_snapshots = false;

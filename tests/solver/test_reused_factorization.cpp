@@ -24,6 +24,33 @@ TEST_CASE("reused factorization: PCG solutions match fresh direct solves along a
     CHECK(s.iterations() > 0);
 }
 
+TEST_CASE("reused factorization: at the default tolerance V stays within it of a direct solve along a trajectory",
+          "[solver]") {
+    // Each step's V against a fresh direct solve of the same state (not a second trajectory,
+    // which a chaotic flow would carry away): the error follows the tolerance (docs/precision.md
+    // measures 0.4–0.9 × it on average at N = 500, 18 × at worst), and the split too.
+    const double tolerance = ReusedFactorization<CholmodSolver>::Options{}.tolerance;
+    const auto c = init::random_bidisperse<3>({.n = 150, .phi = 0.57, .seed = 15});
+    Simulation sim(c, Lubrication<SqueezeTangential>{}, Coulomb{}, Euler{}, MaxDisplacement{.d_max = 5e-4},
+                   ReusedFactorization<CholmodSolver>{});
+    double worst = 0.0;
+    for (int k = 0; k < 150; ++k) {
+        sim.step();
+        VelocitySolver<3, SqueezeTangential, CholmodSolver> direct;
+        direct.update(sim.box(), sim.positions(), sim.radii(), sim.pairs());
+        const Eigen::VectorXd v = direct.velocities(sim.contact_force());
+        worst = std::max(worst, (sim.velocity() - v).norm() / v.norm());
+        if (k % 50 == 49) {
+            const Eigen::VectorXd vh = direct.velocities();
+            CHECK((sim.velocity_hydro() - vh).norm() < 100.0 * tolerance * vh.norm());
+        }
+    }
+    INFO("largest relative error of V " << worst << " at tolerance " << tolerance);
+    CHECK(worst < 100.0 * tolerance);
+    CHECK(worst > 0.0);  // the solves were iterative
+    CHECK(sim.velocity_solver().linear_solver().pcg_solves() > 100);
+}
+
 TEST_CASE("reused factorization: refactorizes when PCG would need too many iterations", "[solver]") {
     const auto c = init::random_bidisperse<3>({.n = 80, .phi = 0.5, .seed = 14});
     PairList<3> list;

@@ -25,7 +25,9 @@ template <LinearSolver Direct = DefaultLinearSolver>
 class ReusedFactorization {
 public:
     struct Options {
-        double tolerance = 1e-10;   ///< relative residual of the PCG solves
+        /// Relative residual of the PCG solves. 10⁻⁶ leaves velocity errors ~10⁻⁷ and stress
+        /// errors ~10⁻⁸ (docs/precision.md); 10⁻¹⁰ reproduces a direct solver's trajectories.
+        double tolerance = 1e-6;
         int max_iterations = 30;    ///< beyond this, refactorize and solve directly
         double refactor_ratio = 1.0;
     };
