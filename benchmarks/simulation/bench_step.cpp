@@ -4,12 +4,19 @@
 // Each run starts from a generated configuration and takes 20 warm-up steps. Counters:
 // steps/s, strain/h, and the share of the time in each phase of a step. `Direct` refactorizes
 // every step; `Reuse` solves by PCG with an earlier factor (ReusedFactorization).
+//
+// BM_Scene: the scenes that leave out work (squeeze-only lubrication, no lubrication,
+// frictionless contacts) at N = 1000 and 4000, with the factor's size. BM_Growth: the default
+// scene and solver from N = 1000 to 16 000 at μ = 0 and 1, one process per case through
+// benchmarks/simulation/growth.py, which fits and prints the exponent of ms/step against N.
 #include <lubdyn/init/random_bidisperse.hpp>
 #include <lubdyn/simulation/simulation.hpp>
 #include <lubdyn/solver/cholmod_solver.hpp>
 #include <lubdyn/solver/reused_factorization.hpp>
 
 #include <benchmark/benchmark.h>
+
+#include <sys/resource.h>
 
 namespace {
 
@@ -24,15 +31,32 @@ struct Reuse {
     }
 };
 
-template <class Contact, class Solver, class Scheme = Euler>
+// Non-zeros of the Cholesky factor behind a solver policy (0 for one without a factor).
+template <class S>
+double factor_nonzeros(const S& s) {
+    if constexpr (requires { s.factor_nonzeros(); }) return s.factor_nonzeros();
+    else if constexpr (requires { s.direct(); }) return factor_nonzeros(s.direct());
+    else if constexpr (requires { s.translational(); }) return factor_nonzeros(s.translational());
+    else return 0.0;
+}
+
+// Peak resident memory of the process so far (MB); per case when each case runs in a process
+// of its own, as growth.py runs them.
+double peak_rss_mb() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
+template <class Contact, class Solver, class Scheme = Euler, class Model = SqueezeTangential>
 void BM_Step(benchmark::State& state) {
     const auto n = static_cast<std::size_t>(state.range(0));
     const double phi = static_cast<double>(state.range(1)) / 100.0;
     const int threads = static_cast<int>(state.range(2));
     Contact contact{};
     if constexpr (std::is_same_v<Contact, Coulomb>) contact.mu = 1.0;
-    Simulation sim(init::random_bidisperse<3>({.n = n, .phi = phi, .seed = 1}), Lubrication<SqueezeTangential>{}, contact,
-                   Scheme{}, MaxDisplacement{.d_max = 5e-4}, Solver::make(threads));
+    Simulation sim(init::random_bidisperse<3>({.n = n, .phi = phi, .seed = 1}), Lubrication<Model>{}, contact, Scheme{},
+                   MaxDisplacement{.d_max = 5e-4}, Solver::make(threads));
     for (int k = 0; k < 20; ++k) sim.step();
     const PhaseTimes before = sim.times();
     const double strain0 = sim.strain();
@@ -50,9 +74,24 @@ void BM_Step(benchmark::State& state) {
     state.counters["analysis%"] = 100.0 * (t.analysis - before.analysis) / total;
     state.counters["factor%"] = 100.0 * (t.factorization - before.factorization) / total;
     state.counters["solve%"] = 100.0 * (t.solve - before.solve) / total;
+    state.counters["factor_MB"] = factor_nonzeros(sim.velocity_solver().linear_solver()) * 8e-6;
+    state.counters["peak_MB"] = peak_rss_mb();
+    const char* model = std::is_same_v<Model, SqueezeTangential> ? "" : std::is_same_v<Model, SqueezeOnly> ? " squeeze" : " none";
     state.SetLabel(std::string(std::is_same_v<Contact, Coulomb> ? "mu=1" : "mu=0") + " threads=" + std::to_string(threads) +
                    (std::is_same_v<Solver, Reuse> ? " reuse" : " direct") +
-                   (Scheme::implicit_contacts ? " implicit" : " euler"));
+                   (Scheme::implicit_contacts ? " implicit" : " euler") + model);
+}
+
+// The scenes that leave out work, beside the full one, from the same configurations.
+template <class Contact, class Model, class Solver>
+void BM_Scene(benchmark::State& state) {
+    BM_Step<Contact, Solver, Euler, Model>(state);
+}
+
+// How the default scene's step grows with N (one core; growth.py fits the exponent).
+template <class Contact>
+void BM_Growth(benchmark::State& state) {
+    BM_Step<Contact, Reuse>(state);
 }
 BENCHMARK_TEMPLATE(BM_Step, Frictionless, Direct)->ArgsProduct({{500, 1000}, {50, 56}, {1}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_TEMPLATE(BM_Step, Coulomb, Direct)->ArgsProduct({{500, 1000}, {50, 56}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
@@ -60,5 +99,27 @@ BENCHMARK_TEMPLATE(BM_Step, Frictionless, Reuse)->ArgsProduct({{500, 1000}, {50,
 BENCHMARK_TEMPLATE(BM_Step, Coulomb, Reuse)->ArgsProduct({{500, 1000}, {50, 56}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_TEMPLATE(BM_Step, Frictionless, Reuse, LinearlyImplicitEuler)->ArgsProduct({{500, 1000}, {56}, {1}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_TEMPLATE(BM_Step, Coulomb, Reuse, LinearlyImplicitEuler)->ArgsProduct({{500, 1000}, {50, 56}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+
+// N = 1000 and 4000 at φ = 0.56, one thread: the full scene (friction, tangential lubrication),
+// the frictionless one, squeeze-only lubrication (translations factorized alone), and no
+// lubrication (diagonal drag, no factorization).
+#define LUBDYN_SCENE(Contact, Model, Solver) \
+    BENCHMARK_TEMPLATE(BM_Scene, Contact, Model, Solver)->ArgsProduct({{1000, 4000}, {56}, {1}})->Unit(benchmark::kMillisecond)->MinTime(2.0)
+LUBDYN_SCENE(Coulomb, SqueezeTangential, Reuse);
+LUBDYN_SCENE(Frictionless, SqueezeTangential, Reuse);
+LUBDYN_SCENE(Frictionless, SqueezeOnly, Reuse);
+LUBDYN_SCENE(Coulomb, SqueezeOnly, Reuse);
+LUBDYN_SCENE(Frictionless, NoLubrication, Reuse);
+LUBDYN_SCENE(Coulomb, NoLubrication, Reuse);
+LUBDYN_SCENE(Frictionless, SqueezeOnly, Direct);
+#undef LUBDYN_SCENE
+
+// 1000 … 16 000 at φ = 0.56, μ = 0 and 1, one thread and (N ≥ 4000) two; a fixed count of
+// steps after the warm-up, since a step at 16 000 takes seconds.
+BENCHMARK_TEMPLATE(BM_Growth, Frictionless)->ArgsProduct({{1000, 2000, 4000, 8000, 16000}, {56}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)->Iterations(20);
+BENCHMARK_TEMPLATE(BM_Growth, Coulomb)->ArgsProduct({{1000, 2000, 4000, 8000, 16000}, {56}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)->Iterations(20);
 
 }  // namespace
