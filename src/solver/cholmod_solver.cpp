@@ -6,6 +6,7 @@
 #include <dlfcn.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <string>
 
 namespace lubdyn {
@@ -109,7 +110,8 @@ void CholmodSolver::solve(Eigen::MatrixXd& b) const {
     cholmod_free_dense(&x, &c);
 }
 
-double CholmodSolver::factor_nonzeros() const { return impl_->common.lnz; }
-double CholmodSolver::factor_flops() const { return impl_->common.fl; }
+// CHOLMOD leaves both at EMPTY (−1) until a factorization.
+double CholmodSolver::factor_nonzeros() const { return impl_->factor ? std::max(0.0, impl_->common.lnz) : 0.0; }
+double CholmodSolver::factor_flops() const { return impl_->factor ? std::max(0.0, impl_->common.fl) : 0.0; }
 
 }  // namespace lubdyn

@@ -128,6 +128,7 @@ TEST_CASE("velocity solve: without lubrication R_FU is the drag, inverted with n
     }
     CHECK(vs.factorizations() == 0);
     CHECK(vs.analyses() == 0);
+    CHECK(vs.linear_solver().factor_nonzeros() == 0.0);  // CHOLMOD never saw a matrix
 }
 
 TEMPLATE_TEST_CASE("velocity solve: squeeze-only lubrication factorizes the translations only and equals the full solve",

@@ -36,9 +36,9 @@ public:
     /// \brief Overwrites each column of b with R⁻¹ b.
     void solve(Eigen::MatrixXd& b) const;
 
-    /// \brief Non-zeros of the factor L (after factorize).
+    /// \brief Non-zeros of the factor L (after factorize; 0 before).
     double factor_nonzeros() const;
-    /// \brief Floating-point operations of the last factorization, as CHOLMOD counts them.
+    /// \brief Floating-point operations of the last factorization, as CHOLMOD counts them (0 before).
     double factor_flops() const;
 
 private:
