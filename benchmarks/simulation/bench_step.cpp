@@ -40,6 +40,14 @@ double factor_nonzeros(const S& s) {
     else return 0.0;
 }
 
+// Numeric factorizations a solver policy has done (a reusing one counts its refactorizations).
+template <class S>
+double factorizations(const S& s) {
+    if constexpr (requires { s.factorizations(); }) return static_cast<double>(s.factorizations());
+    else if constexpr (requires { s.translational(); }) return factorizations(s.translational());
+    else return 0.0;
+}
+
 // Peak resident memory of the process so far (MB); per case when each case runs in a process
 // of its own, as growth.py runs them.
 double peak_rss_mb() {
@@ -59,6 +67,7 @@ void BM_Step(benchmark::State& state) {
                    MaxDisplacement{.d_max = 5e-4}, Solver::make(threads));
     for (int k = 0; k < 20; ++k) sim.step();
     const PhaseTimes before = sim.times();
+    const double factorizations0 = factorizations(sim.velocity_solver().linear_solver());
     const double strain0 = sim.strain();
     const auto steps0 = sim.steps();
     const auto wall0 = std::chrono::steady_clock::now();
@@ -74,6 +83,7 @@ void BM_Step(benchmark::State& state) {
     state.counters["analysis%"] = 100.0 * (t.analysis - before.analysis) / total;
     state.counters["factor%"] = 100.0 * (t.factorization - before.factorization) / total;
     state.counters["solve%"] = 100.0 * (t.solve - before.solve) / total;
+    state.counters["refactorizations"] = factorizations(sim.velocity_solver().linear_solver()) - factorizations0;
     state.counters["factor_MB"] = factor_nonzeros(sim.velocity_solver().linear_solver()) * 8e-6;
     state.counters["peak_MB"] = peak_rss_mb();
     const char* model = std::is_same_v<Model, SqueezeTangential> ? "" : std::is_same_v<Model, SqueezeOnly> ? " squeeze" : " none";
@@ -116,10 +126,11 @@ LUBDYN_SCENE(Frictionless, SqueezeOnly, Direct);
 #undef LUBDYN_SCENE
 
 // 1000 … 16 000 at φ = 0.56, μ = 0 and 1, one thread and (N ≥ 4000) two; a fixed count of
-// steps after the warm-up, since a step at 16 000 takes seconds.
+// steps after the warm-up, since a step at 16 000 takes seconds, and enough of them that the
+// reused factor is refactorized several times within (the `refactorizations` counter).
 BENCHMARK_TEMPLATE(BM_Growth, Frictionless)->ArgsProduct({{1000, 2000, 4000, 8000, 16000}, {56}, {1, 2}})
-    ->Unit(benchmark::kMillisecond)->Iterations(20);
+    ->Unit(benchmark::kMillisecond)->Iterations(80);
 BENCHMARK_TEMPLATE(BM_Growth, Coulomb)->ArgsProduct({{1000, 2000, 4000, 8000, 16000}, {56}, {1, 2}})
-    ->Unit(benchmark::kMillisecond)->Iterations(20);
+    ->Unit(benchmark::kMillisecond)->Iterations(80);
 
 }  // namespace

@@ -7,9 +7,10 @@ its peak memory is its own, then fits ms/step = c N^p by least squares in log-lo
     benchmarks/simulation/growth.py build/test/benchmarks/bench_simulation \
         [--n 1000,2000,4000,8000,16000] [--mu 0,1] [--threads 1,2] [--csv growth.csv]
 
-Two threads run only for N >= 4000 (the target of the cost-per-step work). Prints one row per
-case (ms/step, steps/s, factor size, peak memory) and, per friction coefficient, the exponent
-between the smallest and largest N and the two-thread speed-up.
+Two threads run only for N >= 4000 (the target of the cost-per-step work). Each case measures
+80 steps after the warm-up. Prints one row per case (ms/step, steps/s, strain/h, how many times
+the reused factor was refactorized in those steps, factor size, peak memory) and, per friction
+coefficient, the exponent between the smallest and largest N and the two-thread speed-up.
 """
 import argparse
 import csv
@@ -36,7 +37,8 @@ def run_case(bench, contact, n, threads):
     r = runs[0]
     return {"mu": 1 if contact == "Coulomb" else 0, "n": n, "threads": threads,
             "ms_per_step": r["real_time"], "steps_per_s": r["steps/s"], "strain_per_h": r["strain/h"],
-            "factor_MB": r["factor_MB"], "peak_MB": r["peak_MB"], "wall_s": time.monotonic() - start}
+            "refactorizations": r["refactorizations"], "factor_MB": r["factor_MB"], "peak_MB": r["peak_MB"],
+            "wall_s": time.monotonic() - start}
 
 
 def fit_exponent(rows):
@@ -66,7 +68,8 @@ def main():
         if mu not in (0, 1):
             sys.exit(f"growth.py: --mu {mu} is not 0 or 1")
     rows = []
-    print(f"{'mu':>3} {'N':>6} {'threads':>7} {'ms/step':>10} {'steps/s':>9} {'strain/h':>9} {'factor MB':>10} {'peak MB':>8}")
+    print(f"{'mu':>3} {'N':>6} {'threads':>7} {'ms/step':>10} {'steps/s':>9} {'strain/h':>9} {'refactor':>8} "
+          f"{'factor MB':>10} {'peak MB':>8}")
     for mu in mus:
         for n in ns:
             for t in threads:
@@ -75,7 +78,7 @@ def main():
                 r = run_case(a.bench, "Coulomb" if mu else "Frictionless", n, t)
                 rows.append(r)
                 print(f"{mu:>3} {n:>6} {t:>7} {r['ms_per_step']:>10.1f} {r['steps_per_s']:>9.2f} {r['strain_per_h']:>9.3f} "
-                      f"{r['factor_MB']:>10.1f} {r['peak_MB']:>8.0f}", flush=True)
+                      f"{r['refactorizations']:>8.0f} {r['factor_MB']:>10.1f} {r['peak_MB']:>8.0f}", flush=True)
     for mu in mus:
         one = [r for r in rows if r["mu"] == mu and r["threads"] == 1]
         if len(one) >= 2:
