@@ -85,10 +85,10 @@ public:
     /// \brief Whether R_FU of the last `assemble` is factorized.
     bool factorized() const { return factorized_; }
 
-    /// \brief Factorizes R_FU + A for the configuration of the last `update`, where `add(A)`
-    /// adds blocks to A, which holds R_FU on entry (the same pattern): the matrix of a linearly
-    /// implicit step, R_FU + h K_C. It has a solver of its own (a copy of the one given), so
-    /// R_FU keeps its factor.
+    /// \brief Factorizes R_FU + A for the configuration of the last `assemble` (or `update`),
+    /// where `add(A)` adds blocks to A, which holds R_FU on entry (the same pattern): the matrix
+    /// of a linearly implicit step, R_FU + h K_C. It has a solver of its own (a copy of the one
+    /// given), so R_FU keeps its factor.
     template <class AddBlocks>
     void update_augmented(const LeesEdwardsBox<D>& box, std::span<const Vec3> positions,
                           std::span<const double> radii, std::span<const Pair> pairs, AddBlocks&& add) {
@@ -139,8 +139,9 @@ private:
 
     // Symbolic analysis when the pattern changed since the last one, then the numeric factor.
     template <LinearSolver L>
-    void factorize_with(L& solver, const ResistanceMatrix<D>& A, std::uint64_t& analysed_version, const LeesEdwardsBox<D>& box,
-                   std::span<const Vec3> positions, std::span<const double> radii, std::span<const Pair> pairs) {
+    void factorize_with(L& solver, const ResistanceMatrix<D>& A, std::uint64_t& analysed_version,
+                        const LeesEdwardsBox<D>& box, std::span<const Vec3> positions, std::span<const double> radii,
+                        std::span<const Pair> pairs) {
         if (A.pattern_version() != analysed_version) {
             ScopedTimer t(times_.analysis);
             solver.analyze(A.csc());
