@@ -163,4 +163,16 @@ TEST_CASE("velocity solve: the translational solver refuses a matrix that couple
     vs.update(c.box, c.particles.position, c.particles.radius, list.pairs());
     TranslationalSolver<3, CholmodSolver> reduced;
     CHECK_THROWS_WITH(reduced.factorize(vs.resistance().csc()), Contains("couples a rotation"));
+    // A rotation without resistance is reported as the full matrix's column.
+    VelocitySolver<3, SqueezeOnly> squeeze;
+    squeeze.assemble(c.box, c.particles.position, c.particles.radius, list.pairs());
+    SymmetricCsc a = squeeze.resistance().csc();
+    const int column = 6 * 7 + 4;  // Ω_y of particle 7
+    a.values[static_cast<std::size_t>(a.colptr[column + 1] - 1)] = 0.0;
+    try {
+        reduced.factorize(a);
+        FAIL("a zero rotational resistance was accepted");
+    } catch (const NotPositiveDefinite& e) {
+        CHECK(e.column == static_cast<std::size_t>(column));
+    }
 }

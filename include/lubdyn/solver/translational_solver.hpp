@@ -44,7 +44,13 @@ public:
                                      " is not zero); it needs the full solve");
             }
         }
-        for (std::size_t k = 0; k < rotation_.size(); ++k) rotation_diagonal_[k] = a.values[static_cast<std::size_t>(rotation_[k])];
+        for (std::size_t k = 0; k < rotation_.size(); ++k) {
+            rotation_diagonal_[k] = a.values[static_cast<std::size_t>(rotation_[k])];
+            if (!(rotation_diagonal_[k] > 0.0)) {
+                const std::size_t per = dofs - kept, column = k / per * dofs + kept + k % per;
+                throw NotPositiveDefinite("matrix is not positive definite at column " + std::to_string(column), column);
+            }
+        }
         in_full_numbering([&] { solver_.factorize(part_); });
     }
 
