@@ -13,12 +13,12 @@ run's ms per step relative to the direct run. Outputs only at the start and the 
 (`--every` = the strain), so the stress is computed there only, as in a long run.
 """
 import argparse
-import json
 import os
 import shlex
-import subprocess
 import sys
 import tempfile
+
+from shear_runs import run_from_checkpoint
 
 
 def main():
@@ -39,21 +39,11 @@ def main():
         for run in a.runs.split(","):
             label, _, opts = run.partition(":")
             options = presets.get(label, []) + (opts.replace("+", " ").split() if opts else [])
-            out = os.path.join(tmp, label)
-            cmd = [a.shear, "--checkpoint", a.checkpoint, "--strain", repr(a.strain), "--every", repr(a.strain),
-                   "--quiet", "--out", out] + shlex.split(a.extra) + options
-            with open(out + ".err", "w+") as log:
-                proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=log,
-                                        env=dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1"))
-                _, status, usage = os.wait4(proc.pid, 0)  # the child's own peak memory
-                log.seek(0)
-                err = log.read()
-            if os.waitstatus_to_exitcode(status) != 0:
-                sys.exit(f"cost_per_step.py: {' '.join(cmd)} failed:\n{err}")
-            s = json.load(open(os.path.join(out, "summary.json")))
+            s = run_from_checkpoint(a.shear, a.checkpoint, a.strain, a.strain, shlex.split(a.extra) + options,
+                                    os.path.join(tmp, label))
             steps, wall = s["steps"], s["wall_time_s"]
             rows.append({"run": label, "steps": steps, "ms": 1e3 * wall / steps, "steps_s": steps / wall,
-                         "strain_h": a.strain / wall * 3600, "peak_MB": usage.ru_maxrss / 1024})
+                         "strain_h": a.strain / wall * 3600, "peak_MB": s["peak_MB"]})
             r = rows[-1]
             print(f"{label:>12} {steps:>7} steps {r['ms']:>9.2f} ms/step {r['steps_s']:>8.2f} steps/s "
                   f"{r['strain_h']:>8.3f} strain/h {r['peak_MB']:>7.0f} MB", flush=True)

@@ -10,11 +10,11 @@ step and wall seconds per strain for each. Start from a steady state (a long run
 checkpoint.lubdyn): the step count at the start of a run is not that of steady state.
 """
 import argparse
-import json
 import os
-import subprocess
 import sys
 import tempfile
+
+from shear_runs import run_from_checkpoint
 
 
 def main():
@@ -38,17 +38,13 @@ def main():
         except ValueError:
             sys.exit(f"scheme_cost: --runs item '{item}' is not integrator:dmax")
     out = args.out or tempfile.mkdtemp(prefix="scheme-cost-")
-    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
     print(f"{'integrator':<10} {'d_max':>8} {'steps/strain':>13} {'ms/step':>8} {'wall s/strain':>14} {'max overlap':>12}")
     for integrator, dmax in runs:
         folder = os.path.join(out, f"{integrator}_{dmax:g}")
         # --force: the k_n study starts every stiffness from the same (softer) steady state.
-        cmd = [args.shear, "--checkpoint", args.checkpoint, "--force", "--mu", str(args.mu), "--kn", str(args.kn),
-               "--integrator", integrator, "--dmax", str(dmax), "--strain", str(args.strain),
-               "--every", str(args.strain / 4), "--quiet", "--out", folder]
-        subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL)
-        with open(os.path.join(folder, "summary.json")) as f:
-            s = json.load(f)
+        s = run_from_checkpoint(args.shear, args.checkpoint, args.strain, args.strain / 4,
+                                ["--force", "--mu", str(args.mu), "--kn", str(args.kn), "--integrator", integrator,
+                                 "--dmax", str(dmax)], folder)
         with open(os.path.join(folder, "rheology.csv")) as f:
             rows = [line.strip().split(",") for line in f]
         overlap = max(float(r[rows[0].index("max_overlap")]) for r in rows[1:])
