@@ -56,7 +56,8 @@ public:
 
     void solve(Eigen::MatrixXd& b) {
         const Eigen::Index particles = b.rows() / dofs;
-        Eigen::MatrixXd t(particles * kept, b.cols());
+        Eigen::MatrixXd& t = translations_;
+        t.resize(particles * kept, b.cols());  // no allocation from step to step
         for (Eigen::Index i = 0; i < particles; ++i) t.middleRows<kept>(i * kept) = b.middleRows<kept>(i * dofs);
         in_full_numbering([&] { solver_.solve(t); });  // a reusing solver may refactorize here
         for (Eigen::Index i = 0; i < particles; ++i) {
@@ -121,6 +122,7 @@ private:
     std::vector<int> rotation_;  // entries of the rotations' diagonal, particle by particle
     std::vector<int> coupling_;  // entries that couple a rotation
     std::vector<double> rotation_diagonal_;
+    Eigen::MatrixXd translations_;  // the right-hand sides' translational rows
     int n_ = -1;
 };
 
