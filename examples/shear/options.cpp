@@ -29,13 +29,17 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     app.add_option("--strain", p.strain, "total strain to run");
     app.add_option("--seed", p.seed, "random seed of the initial configuration");
     auto* config = app.add_option("--config", p.config, "start from this configuration file instead of generating one");
-    app.add_option("--checkpoint", p.checkpoint,
+    auto* checkpoint = app.add_option("--checkpoint", p.checkpoint,
                    "resume from this checkpoint (configuration, contact states, clock and parameters), e.g. a run's "
                    "checkpoint.lubdyn")
         ->excludes(config);
     app.add_flag("--force", p.force,
                  "resume a checkpoint although a physics parameter (dim, lubrication, delta, max-gap, contact law, mu, "
                  "kn, kt) differs from the run that wrote it");
+    app.add_flag("--append", p.append,
+                 "continue the run in its own --out: keep the rows of rheology.csv (and pair snapshots) before the "
+                 "checkpoint's strain and add to them, instead of starting the folder anew")
+        ->needs(checkpoint);
     app.add_option("--out", p.out, "output folder");
     app.add_option("--every", p.every, "output interval in strain");
     app.add_option("--steady-from", p.steady_from, "strain (from the start) where steady-state averages begin")

@@ -157,6 +157,25 @@ inline void require_writable(const std::filesystem::path& out) {
     if (!ok) throw std::runtime_error("--out " + out.string() + ": cannot write there" + (ec ? " (" + ec.message() + ")" : ""));
 }
 
+// The rows of an earlier run's rheology.csv whose strain lies below `before`, for a run that
+// continues it in place (--append); `count` is their number.
+inline std::string rows_before(const std::filesystem::path& path, const std::string& header, double before,
+                               std::size_t& count) {
+    std::ifstream in(path);
+    std::string line;
+    if (!in || !std::getline(in, line)) throw std::runtime_error("--append: " + path.string() + ": cannot read");
+    if (line != header) throw std::runtime_error("--append: " + path.string() + ": its columns are not this version's");
+    std::string rows;
+    count = 0;
+    while (std::getline(in, line)) {
+        const double strain = std::strtod(line.c_str(), nullptr);
+        if (line.empty() || !(strain < before)) break;  // rows after the checkpoint are written again
+        rows += line + '\n';
+        ++count;
+    }
+    return rows;
+}
+
 inline void write_pairs(const std::filesystem::path& path, const std::vector<lubdyn::PairNormalForce>& pairs) {
     std::ostringstream t;
     t << "i,j,rx,ry,rz,normal_force,N1,theta_deg\n";
@@ -248,11 +267,15 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
     const auto out = [&](const char* name) { return p.out / name; };
     require_writable(p.out);
 
-    std::ofstream csv(out("rheology.csv"));
+    std::string header = "strain,time";
+    for (const auto& c : column_names()) header += ',' + c;
+    // The file starts as its header and, for --append, the rows before this start; it is
+    // replaced whole, so that an interrupted rewrite loses nothing.
+    std::size_t rows_kept = 0;
+    const std::string kept = p.append ? rows_before(out("rheology.csv"), header, start - tolerance, rows_kept) : "";
+    write_atomically(out("rheology.csv"), header + '\n' + kept);
+    std::ofstream csv(out("rheology.csv"), std::ios::app);
     if (!csv) throw std::runtime_error(out("rheology.csv").string() + ": cannot open for writing");
-    csv << "strain,time";
-    for (const auto& c : column_names()) csv << ',' << c;
-    csv << '\n';
     std::vector<double> now = state_values(sim);
     write_row(csv, sim.strain(), sim.time(), now);
     const std::size_t overlap_column = 3, eta_r_column = 4;  // after dt, steps, contacts, max_overlap
@@ -273,7 +296,7 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
     auto in_window = [&] { return sim.strain() >= steady_from - tolerance; };
     std::vector<lubdyn::PairNormalForce> pairs_now;
     if (in_window() || p.pair_snapshots) pairs_now = lubdyn::pair_normal_forces_of(sim);
-    std::size_t snapshot = 0;
+    std::size_t snapshot = rows_kept;  // snapshot k belongs to row k
     auto snapshot_pairs = [&] {
         if (!p.pair_snapshots) return;
         char name[32];

@@ -34,7 +34,8 @@ struct Params {
     std::string solver = "reuse";
     double tolerance = 1e-6;  // PCG relative residual of --solver reuse
     double skin = 0.3;
-    bool force = false;  // resume a checkpoint with different physics parameters
+    bool force = false;   // resume a checkpoint with different physics parameters
+    bool append = false;  // continue the rows of out/rheology.csv (with --checkpoint)
     bool pair_snapshots = false;
     bool quiet = false;
 };

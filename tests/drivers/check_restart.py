@@ -8,6 +8,7 @@
   predictor-corrector and linearly implicit springs, with friction). With the default solver
   (PCG on a reused factor) the rows agree only to what the solver's tolerance lets chaos grow
   into; that case checks the resumed start only.
+- Continued in its own folder with --append, the run's rheology.csv is the uninterrupted run's.
 - Resuming with other physics (k_n) is refused naming the parameter, and allowed with --force;
   other numerics (d_max) give a note.
 - An output folder that cannot exist is refused before the run starts.
@@ -60,7 +61,16 @@ def exact_restart(shear, work):
             for x, y in zip(a[3:], c[1:]):
                 if x != y:
                     fail(f"{integrator}: resumed rows differ from the uninterrupted run:\n  {x[:120]}\n  {y[:120]}")
-        print(f"check_restart: {integrator}, direct: the resumed run writes the same rows, byte for byte")
+        # Continued in its own folder (--append), the run's rheology.csv is the uninterrupted one's.
+        inplace = os.path.join(work, f"{integrator}_inplace")
+        shutil.copytree(first, inplace)
+        r = run(shear, ["--checkpoint", os.path.join(inplace, "checkpoint.lubdyn"), "--append", "--strain", "0.05",
+                        "--every", "0.025", "--quiet", "--out", inplace] + knobs)
+        if r.returncode != 0 or rows(inplace) != a:
+            fail(f"{integrator}: --append did not give the uninterrupted rheology.csv ({r.returncode} {r.stderr}):\n"
+                 + "\n".join(rows(inplace)))
+        print(f"check_restart: {integrator}, direct: the resumed run writes the same rows, byte for byte "
+              "(also continued in place with --append)")
     # The default solver refactorizes when its PCG time exceeds a factorization's, so even two
     # uninterrupted runs part at the tolerance's level; the resumed start is the stopped run's
     # last state (to the PCG tolerance).
@@ -95,7 +105,10 @@ def parameters(shear, work):
     r = run(shear, ["--checkpoint", start, "--dmax", "1e-3", "--strain", "0.001", "--quiet", "--out", os.path.join(work, "dmax")])
     if r.returncode != 0 or "note: resuming with dmax" not in r.stderr:
         fail(f"other numerics should resume with a note: {r.returncode} {r.stderr}")
-    print("check_restart: other physics refused (and forced), other numerics noted")
+    r = run(shear, SCENE + ["--append", "--strain", "0.001", "--out", os.path.join(work, "append")])
+    if r.returncode == 0 or "--checkpoint" not in r.stderr:
+        fail(f"--append without --checkpoint was not refused: {r.returncode} {r.stderr}")
+    print("check_restart: other physics refused (and forced), other numerics noted, --append needs --checkpoint")
 
 
 def unwritable(shear, work):
