@@ -38,7 +38,8 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
                  "kn, kt) differs from the run that wrote it");
     app.add_flag("--append", p.append,
                  "continue the run in its own --out: keep the rows of rheology.csv (and pair snapshots) before the "
-                 "checkpoint's strain and add to them, instead of starting the folder anew")
+                 "checkpoint's strain and add to them, instead of starting the folder anew (no row for a start off the "
+                 "output grid)")
         ->needs(checkpoint);
     app.add_option("--out", p.out, "output folder");
     app.add_option("--every", p.every, "output interval in strain");

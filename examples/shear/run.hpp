@@ -277,7 +277,10 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
     std::ofstream csv(out("rheology.csv"), std::ios::app);
     if (!csv) throw std::runtime_error(out("rheology.csv").string() + ": cannot open for writing");
     std::vector<double> now = state_values(sim);
-    write_row(csv, sim.strain(), sim.time(), now);
+    // Rows lie on the grid k × every; a run continued from a checkpoint off it (one stopped by a
+    // signal) adds no row for its start.
+    const bool start_row = !p.append || std::abs(start / p.every - std::round(start / p.every)) * p.every <= tolerance;
+    if (start_row) write_row(csv, sim.strain(), sim.time(), now);
     const std::size_t overlap_column = 3, eta_r_column = 4;  // after dt, steps, contacts, max_overlap
     // The model assumes small overlaps; say so once when one passes 10 % of a radius.
     bool overlap_warned = false;
@@ -303,7 +306,7 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
         std::snprintf(name, sizeof name, "pairs_%06zu.csv", snapshot++);
         write_pairs(p.out / name, pairs_now);
     };
-    snapshot_pairs();
+    if (start_row) snapshot_pairs();
     Progress progress(target, p.quiet);
     std::string status = "completed";
     int code = 0;
