@@ -75,3 +75,10 @@ if(TARGET lubdyn-shear)
            COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_precision.py
                    ${PROJECT_BINARY_DIR}/examples/precision/lubdyn-precision ${CMAKE_CURRENT_BINARY_DIR}/precision)
 endif()
+
+if(TARGET lubdyn-sweep)
+  get_property(sweep_mpiexec GLOBAL PROPERTY LUBDYN_SWEEP_MPIEXEC)
+  add_test(NAME sweep
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_sweep.py $<TARGET_FILE:lubdyn-sweep>
+                   ${CMAKE_CURRENT_BINARY_DIR}/sweep "${sweep_mpiexec}")
+endif()

@@ -1,0 +1,190 @@
+// lubdyn-sweep --collect: every completed task's steady window, averaged over seeds, and the
+// jamming fit of eta_r = c (phi_J - phi)^(-lambda) for each friction coefficient.
+#include "sweep.hpp"
+
+#include <lubdyn/stress/averaging.hpp>
+#include <lubdyn/stress/jamming_fit.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace sweep {
+
+namespace {
+
+// A task's rows in its steady window, one series per quantity column.
+struct Window {
+    std::vector<std::string> names;
+    std::vector<std::vector<double>> series;
+    double from = 0.0, to = 0.0;
+};
+
+std::vector<std::string> split(const std::string& line) {
+    std::vector<std::string> cells;
+    std::stringstream s(line);
+    for (std::string c; std::getline(s, c, ',');) cells.push_back(c);
+    return cells;
+}
+
+// rheology.csv's columns but strain, time and the step count (a counter, not an observable).
+Window steady_window(const std::filesystem::path& csv, double from) {
+    std::ifstream in(csv);
+    std::string line;
+    if (!in || !std::getline(in, line)) throw std::runtime_error(csv.string() + ": cannot read");
+    const auto header = split(line);
+    std::vector<std::size_t> columns;
+    Window w;
+    for (std::size_t k = 2; k < header.size(); ++k) {
+        if (header[k] == "steps") continue;
+        columns.push_back(k);
+        w.names.push_back(header[k]);
+    }
+    w.series.resize(columns.size());
+    w.from = std::nan("");
+    while (std::getline(in, line)) {
+        const auto cells = split(line);
+        if (cells.size() != header.size()) throw std::runtime_error(csv.string() + ": a row of " + std::to_string(cells.size()) + " cells");
+        const double strain = std::stod(cells[0]);
+        if (strain < from - 1e-9) continue;
+        if (std::isnan(w.from)) w.from = strain;
+        w.to = strain;
+        for (std::size_t q = 0; q < columns.size(); ++q) {
+            const std::string& c = cells[columns[q]];
+            w.series[q].push_back(c == "null" ? std::nan("") : std::stod(c));
+        }
+    }
+    return w;
+}
+
+double mean_of(const std::vector<double>& v) {
+    double s = 0.0;
+    for (double x : v) s += x;
+    return v.empty() ? std::nan("") : s / static_cast<double>(v.size());
+}
+
+std::string number(double v) {
+    if (!std::isfinite(v)) return "";
+    char b[32];
+    std::snprintf(b, sizeof b, "%.10g", v);
+    return b;
+}
+
+struct Group {
+    Options point;
+    std::vector<Window> seeds;
+};
+
+}  // namespace
+
+std::size_t collect(const Sweep& s, std::FILE* out) {
+    std::vector<Group> groups;
+    std::vector<std::string> left_out;
+    for (const auto& t : s.tasks) {
+        if (task_state(s, t) != "completed") {
+            left_out.push_back(t.name + " (" + task_state(s, t) + ")");
+            continue;
+        }
+        Window w = steady_window(s.root / t.name / "rheology.csv", t.steady_from());
+        if (w.series.empty() || w.series[0].empty()) {
+            left_out.push_back(t.name + " (no rows in its steady window)");
+            continue;
+        }
+        auto g = std::find_if(groups.begin(), groups.end(), [&](const Group& x) { return x.point == t.point; });
+        if (g == groups.end()) g = groups.insert(groups.end(), Group{t.point, {}});
+        if (!g->seeds.empty() && g->seeds[0].names != w.names) {
+            throw std::runtime_error(t.name + ": rheology.csv columns differ from the other seeds'");
+        }
+        g->seeds.push_back(std::move(w));
+    }
+    for (const auto& l : left_out) std::fprintf(stderr, "lubdyn-sweep: collect: left out %s\n", l.c_str());
+    if (groups.empty()) throw std::runtime_error("collect: no completed task under " + s.root.string());
+
+    // Mean over seeds of each seed's window mean; standard error over seeds, or with one seed
+    // the blocking error of its rows.
+    const auto& names = groups[0].seeds[0].names;
+    std::ostringstream csv;
+    for (const auto& [k, v] : groups[0].point) csv << k << ',';
+    csv << "seeds,samples,window_from,window_to";
+    for (const auto& n : names) csv << ',' << n << "_mean," << n << "_sem";
+    csv << '\n';
+    std::vector<std::vector<double>> eta(groups.size(), std::vector<double>(2));
+    const auto eta_column = std::find(names.begin(), names.end(), "eta_r") - names.begin();
+    for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+        const auto& g = groups[gi];
+        std::size_t samples = 0;
+        double from = g.seeds[0].from, to = g.seeds[0].to;
+        for (const auto& w : g.seeds) {
+            samples += w.series[0].size();
+            from = std::min(from, w.from);
+            to = std::max(to, w.to);
+        }
+        for (const auto& [k, v] : g.point) csv << v << ',';
+        csv << g.seeds.size() << ',' << samples << ',' << number(from) << ',' << number(to);
+        for (std::size_t q = 0; q < names.size(); ++q) {
+            std::vector<double> means;
+            for (const auto& w : g.seeds) means.push_back(mean_of(w.series[q]));
+            const double m = mean_of(means);
+            double sem = std::nan("");
+            if (means.size() > 1) {
+                double var = 0.0;
+                for (double x : means) var += (x - m) * (x - m);
+                sem = std::sqrt(var / static_cast<double>(means.size() - 1) / static_cast<double>(means.size()));
+            } else {
+                sem = lubdyn::blocking_mean(g.seeds[0].series[q]).error;
+            }
+            csv << ',' << number(m) << ',' << number(sem);
+            if (static_cast<std::ptrdiff_t>(q) == eta_column) eta[gi] = {m, sem};
+        }
+        csv << '\n';
+    }
+    write_text(s.root / "ensemble.csv", csv.str());
+
+    // The fit, per friction coefficient (and per any other swept key but phi).
+    std::ostringstream fits;
+    for (std::size_t k = 1; k < groups[0].point.size(); ++k) fits << groups[0].point[k].first << ',';
+    fits << "points,max_phi,c,c_error,phi_J,phi_J_error,lambda,lambda_error,reduced_chi2\n";
+    std::fprintf(out, "%-44s %5s %22s\n", "point", "seeds", "eta_r");
+    for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+        std::string label;
+        for (const auto& [k, v] : groups[gi].point) label += k + "=" + v + " ";
+        std::fprintf(out, "%-44s %5zu %12.5g +- %-8.2g\n", label.c_str(), groups[gi].seeds.size(), eta[gi][0], eta[gi][1]);
+    }
+    std::vector<bool> done(groups.size(), false);
+    for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+        if (done[gi]) continue;
+        Options rest(groups[gi].point.begin() + 1, groups[gi].point.end());  // all but phi
+        const auto limit = s.fit_max_phi.count(rest[0].second) ? s.fit_max_phi.at(rest[0].second) : 1.0;
+        std::vector<double> phi, e, err;
+        for (std::size_t gj = gi; gj < groups.size(); ++gj) {
+            if (Options(groups[gj].point.begin() + 1, groups[gj].point.end()) != rest) continue;
+            done[gj] = true;
+            const double p = std::stod(groups[gj].point[0].second);
+            if (p > limit + 1e-12 || !std::isfinite(eta[gj][0])) continue;
+            phi.push_back(p);
+            e.push_back(eta[gj][0]);
+            err.push_back(eta[gj][1]);
+        }
+        const bool weighted = std::all_of(err.begin(), err.end(), [](double x) { return std::isfinite(x) && x > 0.0; });
+        std::string label;
+        for (const auto& [k, v] : rest) label += k + "=" + v + " ";
+        try {
+            const auto f = lubdyn::fit_jamming(phi, e, weighted ? std::span<const double>(err) : std::span<const double>());
+            for (const auto& [k, v] : rest) fits << v << ',';
+            fits << phi.size() << ',' << number(limit) << ','
+                 << number(f.c) << ',' << number(f.c_error) << ',' << number(f.phi_j) << ',' << number(f.phi_j_error)
+                 << ',' << number(f.lambda) << ',' << number(f.lambda_error) << ',' << number(f.reduced_chi2) << '\n';
+            std::fprintf(out, "jamming fit %s(%zu points, phi <= %g): phi_J = %.4f +- %.2g, lambda = %.3g +- %.2g, c = %.3g\n",
+                         label.c_str(), phi.size(), limit, f.phi_j, f.phi_j_error, f.lambda, f.lambda_error, f.c);
+        } catch (const std::exception& ex) {
+            std::fprintf(out, "jamming fit %s: none (%s)\n", label.c_str(), ex.what());
+        }
+    }
+    write_text(s.root / "jamming.csv", fits.str());
+    std::fprintf(out, "lubdyn-sweep: wrote %s and %s\n", (s.root / "ensemble.csv").c_str(), (s.root / "jamming.csv").c_str());
+    return left_out.size();
+}
+
+}  // namespace sweep

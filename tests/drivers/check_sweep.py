@@ -1,0 +1,183 @@
+#!/usr/bin/python3
+"""ctest: lubdyn-sweep runs a tiny sweep (4 tasks, N = 40) and gathers it.
+
+    check_sweep.py LUBDYN_SWEEP WORK [MPIEXEC]
+
+- --list prints the 4 tasks; the serial run completes them, a second run skips them;
+  --collect writes ensemble.csv with one row per phi averaged over the 2 seeds.
+- A sweep interrupted (SIGINT) inside a task exits with 130 leaving that task "interrupted";
+  run again, it resumes the task from its checkpoint: its rheology.csv has the uninterrupted
+  run's rows up to the stop and as many rows in all, and --collect gives the same ensemble.csv
+  (counts and windows equal, means within 1e-6: the stop's checkpoint lies between outputs,
+  where the resumed run's fresh neighbour list sums in another order).
+- --task K runs that task alone; a task that fails is reported with lubdyn-shear's reason and
+  the others still run; bad sweep files are refused naming the key, the task or the line.
+- With MPIEXEC: `mpirun -n 3 --oversubscribe` (rank 0 hands out, two ranks run) gives the same
+  ensemble.csv as the serial run.
+"""
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+TINY = """root = "unused"
+[base]
+n = 40
+mu = 1
+strain = 0.6
+every = 0.02
+steady-from = 0.2
+solver = "direct"
+seed = {from = 1, to = 2}
+[[sweep]]
+phi = %s
+"""
+
+
+def fail(msg):
+    sys.exit(f"check_sweep: {msg}")
+
+
+def sweep(exe, args, prefix=(), **kw):
+    return subprocess.run(list(prefix) + [exe] + args, capture_output=True, text=True, **kw)
+
+
+def read(path):
+    with open(path) as f:
+        return f.read()
+
+
+def write(path, text):
+    with open(path, "w") as f:
+        f.write(text)
+
+
+def close(expected, found, what):
+    """The same rows and counts, and the means of the main observables within 1e-6 (relative)."""
+    rows = lambda text: [line.split(",") for line in text.splitlines()]
+    a, b = rows(expected), rows(found)
+    if a[0] != b[0] or len(a) != len(b):
+        fail(f"{what}: ensemble.csv has other columns or rows")
+    header = a[0]
+    for x, y in zip(a[1:], b[1:]):
+        for name, u, v in zip(header, x, y):
+            if name in ("phi", "mu", "kn", "seeds", "samples", "window_from", "window_to") and u != v:
+                fail(f"{what}: {name} {v}, expected {u}")
+            if name in ("eta_r_mean", "N1_mean", "N2_mean", "pressure_mean", "contacts_mean", "eta_r_contact_mean",
+                        "N1_reduced_mean") and abs(float(u) - float(v)) > 1e-6 * abs(float(u)):
+                fail(f"{what}: {name} {v}, expected {u}")
+
+
+def main():
+    exe, work = sys.argv[1], sys.argv[2]
+    mpiexec = sys.argv[3] if len(sys.argv) > 3 and sys.argv[3] else None
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
+    tiny = os.path.join(work, "tiny.toml")
+    write(tiny, TINY % "[0.45, 0.5]")
+    root = lambda name: ["--root", os.path.join(work, name)]
+
+    r = sweep(exe, [tiny, "--list"] + root("a"))
+    if r.returncode != 0 or r.stdout.count("pending") != 4 or "phi0.5_seed2" not in r.stdout:
+        fail(f"--list: {r.returncode} {r.stdout} {r.stderr}")
+    r = sweep(exe, [tiny] + root("a"))
+    if r.returncode != 0 or r.stdout.count(": completed") != 4:
+        fail(f"serial run: {r.returncode} {r.stdout} {r.stderr}")
+    r = sweep(exe, [tiny] + root("a"))
+    if r.returncode != 0 or r.stdout.count("skipped") != 4:
+        fail(f"a second run should skip every task: {r.stdout}")
+    r = sweep(exe, [tiny, "--collect"] + root("a"))
+    ensemble = os.path.join(work, "a", "ensemble.csv")
+    if r.returncode != 0 or not os.path.exists(ensemble):
+        fail(f"--collect: {r.returncode} {r.stdout} {r.stderr}")
+    lines = read(ensemble).splitlines()
+    header = lines[0].split(",")
+    for q in ("phi", "mu", "kn", "seeds", "samples", "window_from", "eta_r_mean", "eta_r_sem", "N1_mean", "N0_over_pi_mean",
+              "theta_s_sem", "eta_r_hydro_mean", "eta_r_contact_mean", "N1_reduced_mean", "max_overlap_mean"):
+        if q not in header:
+            fail(f"ensemble.csv has no column {q}: {header}")
+    cells = [dict(zip(header, line.split(","))) for line in lines[1:]]
+    if [c["phi"] for c in cells] != ["0.45", "0.5"] or any(c["seeds"] != "2" for c in cells):
+        fail(f"ensemble.csv rows: {lines}")
+    if any(not float(c["eta_r_mean"]) > 1.0 or not float(c["eta_r_sem"]) > 0.0 for c in cells):
+        fail(f"ensemble.csv values: {lines}")
+    if int(cells[0]["samples"]) != 2 * 21 or float(cells[0]["window_from"]) != 0.2:  # rows at 0.2, 0.22, ..., 0.6
+        fail(f"the steady window: {cells[0]['samples']} rows from {cells[0]['window_from']}")
+    print("check_sweep: --list, a serial run, a second run that skips, --collect")
+
+    # Interrupted inside the first task, then resumed.
+    b = os.path.join(work, "b")
+    p = subprocess.Popen([exe, tiny] + root("b"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    csv = os.path.join(b, "phi0.45_seed1", "rheology.csv")
+    deadline = time.time() + 300  # generous: the sanitizer build is much slower
+    while time.time() < deadline and not (os.path.exists(csv) and len(read(csv).splitlines()) >= 4):
+        time.sleep(0.02)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=120)
+    if p.returncode != 130 or "interrupted at strain" not in out:
+        fail(f"SIGINT: exit {p.returncode}, expected 130 and an interrupted task: {out} {err}")
+    r = sweep(exe, [tiny, "--list"] + root("b"))
+    if "interrupted at strain" not in r.stdout or "pending" not in r.stdout:
+        fail(f"--list after the interruption: {r.stdout}")
+    r = sweep(exe, [tiny] + root("b"))
+    if r.returncode != 0 or "resumed at strain" not in r.stdout:
+        fail(f"resuming the sweep: {r.returncode} {r.stdout} {r.stderr}")
+    sweep(exe, [tiny, "--collect"] + root("b"), check=True)
+    # The rows before the stop are the uninterrupted run's; after it the trajectory departs at
+    # rounding level (the resumed run sums over a fresh neighbour list), so the means agree closely.
+    whole, resumed = read(os.path.join(work, "a", "phi0.45_seed1", "rheology.csv")).splitlines(), read(csv).splitlines()
+    stopped_at = next((k for k, (x, y) in enumerate(zip(whole, resumed)) if x != y), len(whole))
+    if len(resumed) != len(whole) or stopped_at < 4:
+        fail(f"the resumed task has {len(resumed)} lines (uninterrupted {len(whole)}), equal up to {stopped_at}")
+    close(read(ensemble), read(os.path.join(b, "ensemble.csv")), "the resumed sweep")
+    print(f"check_sweep: interrupted (130) and resumed from the checkpoint: rows equal up to the stop (line {stopped_at}), "
+          "ensemble.csv within 1e-6")
+
+    # One task alone, as a job array runs it.
+    r = sweep(exe, [tiny, "--task", "2"] + root("c"))
+    listed = sweep(exe, [tiny, "--list"] + root("c")).stdout
+    if r.returncode != 0 or listed.count("completed") != 1 or "phi0.45_seed2" not in r.stdout:
+        fail(f"--task 2: {r.returncode} {r.stdout} {listed}")
+    r = sweep(exe, [tiny, "--task", "4"] + root("c"))
+    if r.returncode != 2 or "tasks 0 to 3" not in r.stderr:
+        fail(f"--task 4 should be refused: {r.returncode} {r.stderr}")
+
+    # A task that fails does not stop the others.
+    mixed = os.path.join(work, "mixed.toml")
+    write(mixed, TINY % "[0.9, 0.5]")
+    r = sweep(exe, [mixed] + root("d"))
+    if r.returncode != 1 or "FAILED" not in r.stdout or "phi" not in r.stdout or r.stdout.count(": completed") != 2:
+        fail(f"a failing task: {r.returncode} {r.stdout} {r.stderr}")
+    r = sweep(exe, [mixed, "--collect"] + root("d"))
+    if "left out phi0.9_seed1" not in r.stderr or len(read(os.path.join(work, "d", "ensemble.csv")).splitlines()) != 2:
+        fail(f"--collect with failed tasks: {r.returncode} {r.stderr}")
+    print("check_sweep: --task K alone, a failing task reported while the others run")
+
+    # Bad sweep files.
+    for text, expect in (("[base]\nbogus = 1\n", "bogus"), ("[base]\nout = \"x\"\n", "set by lubdyn-sweep"),
+                         ("[base]\nphi = [0.5,\n", "bad.toml:2"), ("[[sweep]]\nphi = {from = 0.5, to = 0.4, step = 0.1}\n", "to >= from"),
+                         ("color = 1\n", "unknown key 'color'")):
+        bad = os.path.join(work, "bad.toml")
+        write(bad, text)
+        r = sweep(exe, [bad, "--list"])
+        if r.returncode != 2 or expect not in r.stderr:
+            fail(f"the sweep file {text!r} should be refused naming {expect!r}: {r.returncode} {r.stderr}")
+    print("check_sweep: bad sweep files refused, naming the key or line")
+
+    if mpiexec:
+        env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+        r = sweep(exe, [tiny] + root("mpi"), prefix=[mpiexec, "-n", "3", "--oversubscribe"], env=env)
+        if r.returncode != 0 or r.stdout.count(": completed") != 4:
+            fail(f"mpirun -n 3: {r.returncode} {r.stdout} {r.stderr}")
+        sweep(exe, [tiny, "--collect"] + root("mpi"), check=True)
+        if read(os.path.join(work, "mpi", "ensemble.csv")) != read(ensemble):  # each task is the serial one's
+            fail("the MPI sweep's ensemble.csv differs from the serial one's")
+        print("check_sweep: mpirun -n 3 --oversubscribe: the same ensemble.csv as the serial run")
+    else:
+        print("check_sweep: no MPI in this build; the MPI path is not tested")
+
+
+if __name__ == "__main__":
+    main()
