@@ -80,5 +80,5 @@ if(TARGET lubdyn-sweep)
   get_property(sweep_mpiexec GLOBAL PROPERTY LUBDYN_SWEEP_MPIEXEC)
   add_test(NAME sweep
            COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_sweep.py $<TARGET_FILE:lubdyn-sweep>
-                   ${CMAKE_CURRENT_BINARY_DIR}/sweep "${sweep_mpiexec}")
+                   ${CMAKE_CURRENT_BINARY_DIR}/sweep "${sweep_mpiexec}" ${PROJECT_SOURCE_DIR}/scripts/paper-figures)
 endif()

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """ctest: lubdyn-sweep runs a tiny sweep (4 tasks, N = 40) and gathers it.
 
-    check_sweep.py LUBDYN_SWEEP WORK [MPIEXEC]
+    check_sweep.py LUBDYN_SWEEP WORK MPIEXEC|"" PAPER_FIGURES
 
 - --list prints the 4 tasks; the serial run completes them, a second run skips them;
   --collect writes ensemble.csv with one row per phi averaged over the 2 seeds.
@@ -14,6 +14,8 @@
   the others still run; bad sweep files are refused naming the key, the task or the line.
 - With MPIEXEC: `mpirun -n 3 --oversubscribe` (rank 0 hands out, two ranks run) gives the same
   ensemble.csv as the serial run.
+- scripts/paper-figures draws, from the collected root, the figures its data allow (PNG and
+  SVG) and says which it leaves out (no 2D runs, one k_n).
 """
 import os
 import shutil
@@ -72,7 +74,7 @@ def close(expected, found, what):
 
 def main():
     exe, work = sys.argv[1], sys.argv[2]
-    mpiexec = sys.argv[3] if len(sys.argv) > 3 and sys.argv[3] else None
+    mpiexec = sys.argv[3] or None
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
     tiny = os.path.join(work, "tiny.toml")
@@ -177,6 +179,15 @@ def main():
         print("check_sweep: mpirun -n 3 --oversubscribe: the same ensemble.csv as the serial run")
     else:
         print("check_sweep: no MPI in this build; the MPI path is not tested")
+
+    figures = os.path.join(work, "figures")
+    r = subprocess.run([sys.argv[4], os.path.join(work, "a"), figures], capture_output=True, text=True)
+    drawn = {"1_viscosity", "2_n1", "3_parts", "4_reduced_n1", "6_angular", "7_anisotropy"}
+    missing = [f"{n}.{e}" for n in drawn for e in ("png", "svg") if not os.path.getsize(os.path.join(figures, f"{n}.{e}")) > 0] \
+        if r.returncode == 0 else ["all"]
+    if missing or "5_monolayer left out" not in r.stdout or "8_kn left out" not in r.stdout:
+        fail(f"paper-figures: {r.returncode} missing {missing}: {r.stdout} {r.stderr}")
+    print("check_sweep: paper-figures drew 6 figures from the tiny sweep and named the 2 it could not")
 
 
 if __name__ == "__main__":
