@@ -46,6 +46,19 @@ std::string reason_in_log(const std::filesystem::path& log) {
     return reason;
 }
 
+// The options of an argument list in a canonical order: the order a sweep file lists them in
+// does not change the run.
+std::vector<std::string> canonical(const std::string& args) {
+    std::vector<std::string> options;
+    std::istringstream in(args);
+    for (std::string word; in >> word;) {
+        if (word.rfind("--", 0) == 0 || options.empty()) options.push_back(word);
+        else options.back() += ' ' + word;
+    }
+    std::sort(options.begin(), options.end());
+    return options;
+}
+
 std::string joined(const std::vector<std::string>& args) {
     std::string s;
     for (const auto& a : args) s += (s.empty() ? "" : " ") + a;
@@ -97,7 +110,7 @@ Report run_task(const Sweep& s, const Task& t, const std::filesystem::path& shea
         const std::string args = joined(t.arguments());
         const auto args_file = folder / "task.args";
         if (std::filesystem::exists(args_file)) {
-            if (first_line(args_file) != args) {
+            if (canonical(first_line(args_file)) != canonical(args)) {
                 return finish(Outcome::failed, folder.string() + " holds a run of other options (see its task.args); "
                                                "move it away or restore the sweep file");
             }

@@ -3,7 +3,8 @@
 
     check_sweep.py LUBDYN_SWEEP WORK MPIEXEC|"" PAPER_FIGURES
 
-- --list prints the 4 tasks; the serial run completes them, a second run skips them;
+- --list prints the 4 tasks; the serial run completes them, a second run skips them (also with
+  the options listed in another order), a task folder of other options is left alone;
   --collect writes ensemble.csv with one row per phi averaged over the 2 seeds.
 - A sweep interrupted (SIGINT) inside a task exits with 130 leaving that task "interrupted";
   run again, it resumes the task from its checkpoint: its rheology.csv has the uninterrupted
@@ -90,6 +91,17 @@ def main():
     r = sweep(exe, [tiny] + root("a"))
     if r.returncode != 0 or r.stdout.count("skipped") != 4:
         fail(f"a second run should skip every task: {r.stdout}")
+    # The same tasks listed in another order are the same tasks; other options are not.
+    reordered = os.path.join(work, "reordered.toml")
+    write(reordered, TINY.replace("n = 40\nmu = 1\n", "mu = 1\nn = 40\n") % "[0.45, 0.5]")
+    r = sweep(exe, [reordered] + root("a"))
+    if r.returncode != 0 or r.stdout.count("skipped") != 4:
+        fail(f"options in another order should be the same tasks: {r.stdout}")
+    changed = os.path.join(work, "changed.toml")
+    write(changed, TINY.replace("strain = 0.6", "strain = 0.7") % "[0.45, 0.5]")
+    r = sweep(exe, [changed, "--task", "0"] + root("a"))
+    if r.returncode != 1 or "holds a run of other options" not in r.stdout:
+        fail(f"a folder of other options should be left alone: {r.returncode} {r.stdout}")
     r = sweep(exe, [tiny, "--collect"] + root("a"))
     ensemble = os.path.join(work, "a", "ensemble.csv")
     if r.returncode != 0 or not os.path.exists(ensemble):
