@@ -74,6 +74,7 @@ std::string number(double v) {
 
 struct Group {
     Options point;
+    const Task* task;  // one of its seeds
     std::vector<Window> seeds;
 };
 
@@ -93,7 +94,7 @@ std::size_t collect(const Sweep& s, std::FILE* out) {
             continue;
         }
         auto g = std::find_if(groups.begin(), groups.end(), [&](const Group& x) { return x.point == t.point; });
-        if (g == groups.end()) g = groups.insert(groups.end(), Group{t.point, {}});
+        if (g == groups.end()) g = groups.insert(groups.end(), Group{t.point, &t, {}});
         if (!g->seeds.empty() && g->seeds[0].names != w.names) {
             throw std::runtime_error(t.name + ": rheology.csv columns differ from the other seeds'");
         }
@@ -101,6 +102,23 @@ std::size_t collect(const Sweep& s, std::FILE* out) {
     }
     for (const auto& l : left_out) std::fprintf(stderr, "lubdyn-sweep: collect: left out %s\n", l.c_str());
     if (groups.empty()) throw std::runtime_error("collect: no completed task under " + s.root.string());
+    // Every group gets every point key: where its table does not set one, the task's own value
+    // ([base]'s) or lubdyn-shear's default.
+    std::vector<std::string> keys;
+    for (const auto& g : groups) {
+        for (const auto& [k, v] : g.point) {
+            if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+        }
+    }
+    for (auto& g : groups) {
+        Options full;
+        for (const auto& k : keys) {
+            const auto* v = find_option(g.point, k);
+            if (!v) v = find_option(g.task->options, k);
+            full.emplace_back(k, v ? *v : "default");
+        }
+        g.point = std::move(full);
+    }
 
     // Mean over seeds of each seed's window mean; standard error over seeds, or with one seed
     // the blocking error of its rows.

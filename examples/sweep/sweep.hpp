@@ -14,12 +14,16 @@ namespace sweep {
 
 using Options = std::vector<std::pair<std::string, std::string>>;  // lubdyn-shear option (no dashes) → value
 
+/// The value of `key` in `o`, or nullptr.
+const std::string* find_option(const Options& o, const std::string& key);
+
 /// One point of the sweep with one seed: a lubdyn-shear run in its own folder.
 struct Task {
     std::size_t index = 0;
-    std::string name;      // folder under the root: the swept keys and their values
+    std::string name;      // folder under the root: the point and the seed
     Options options;       // as the sweep file gives them; "true"/"false" for flags
-    Options point;         // phi, mu, kn and the other swept keys but seed: what seeds are averaged over
+    Options point;         // phi, mu, kn and the other keys its table sets or [base] sweeps, but seed:
+                           // what seeds are averaged over
     shear::Params params;  // the options as lubdyn-shear reads them
     double cost_hours = 0.0;
 

@@ -114,32 +114,24 @@ std::vector<Options> cross(const std::vector<Axis>& axes) {
     return out;
 }
 
-const std::string* value_of(const Options& o, const std::string& key) {
-    auto it = std::find_if(o.begin(), o.end(), [&](const auto& kv) { return kv.first == key; });
-    return it == o.end() ? nullptr : &it->second;
-}
-
-// The swept keys a task sets, phi, mu and kn first and seed last ("phi0.56_mu1_seed3").
-std::string folder_name(const Options& o, const std::vector<std::string>& varying) {
-    std::vector<std::string> keys;
-    for (const char* k : {"phi", "mu", "kn"}) {
-        if (std::find(varying.begin(), varying.end(), k) != varying.end()) keys.emplace_back(k);
-    }
-    for (const auto& k : varying) {
-        if (std::find(keys.begin(), keys.end(), k) == keys.end() && k != "seed") keys.push_back(k);
-    }
-    if (std::find(varying.begin(), varying.end(), "seed") != varying.end()) keys.emplace_back("seed");
-    std::string name;
-    for (const auto& key : keys) {
-        if (const auto* v = value_of(o, key)) name += (name.empty() ? "" : "_") + key + *v;
-    }
+// "phi0.56_mu1_kn100000_seed3", with the other keys that name the point between kn and seed:
+// a name that does not change when other tables are added to the file.
+std::string folder_name(const shear::Params& p, const Options& point) {
+    std::string name = "phi" + format_number(p.phi) + "_mu" + format_number(p.mu) + "_kn" + format_number(p.kn);
+    for (std::size_t k = 3; k < point.size(); ++k) name += "_" + point[k].first + point[k].second;
+    name += "_seed" + std::to_string(p.seed);
     for (char& c : name) {
         if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '-' && c != '+' && c != '_') c = '-';
     }
-    return name.empty() ? "task0" : name;
+    return name;
 }
 
 }  // namespace
+
+const std::string* find_option(const Options& o, const std::string& key) {
+    auto it = std::find_if(o.begin(), o.end(), [&](const auto& kv) { return kv.first == key; });
+    return it == o.end() ? nullptr : &it->second;
+}
 
 std::vector<std::string> Task::arguments(const Options& overrides) const {
     Options all = options;
@@ -210,36 +202,27 @@ Sweep read_sweep(const std::filesystem::path& file) {
             }
         }
 
-        std::vector<Options> all;
+        // A task's point (what its seeds are averaged over): phi, mu, kn and the other keys its
+        // [[sweep]] table sets or [base] sweeps over several values.
+        std::vector<std::pair<Options, std::vector<std::string>>> all;
         for (const auto& set : sets) {
             // [base] axes cross every [[sweep]] table's, but those the table sets itself.
             std::vector<Axis> axes;
+            std::vector<std::string> named;
             for (const auto& b : base) {
-                if (std::none_of(set.begin(), set.end(), [&](const Axis& a) { return a.first == b.first; })) axes.push_back(b);
+                if (std::any_of(set.begin(), set.end(), [&](const Axis& a) { return a.first == b.first; })) continue;
+                axes.push_back(b);
+                if (b.second.size() > 1) named.push_back(b.first);
             }
+            for (const auto& a : set) named.push_back(a.first);
             axes.insert(axes.end(), set.begin(), set.end());
-            for (auto& o : cross(axes)) all.push_back(std::move(o));
-        }
-        // Keys whose value differs between tasks name the folders; all but seed name the point.
-        std::vector<std::string> varying;
-        for (const auto& o : all) {
-            for (const auto& [k, v] : o) {
-                if (std::find(varying.begin(), varying.end(), k) != varying.end()) continue;
-                for (const auto& other : all) {
-                    const auto* w = value_of(other, k);
-                    if (!w || *w != v) {
-                        varying.push_back(k);
-                        break;
-                    }
-                }
-            }
+            for (auto& o : cross(axes)) all.emplace_back(std::move(o), named);
         }
         std::set<std::string> names;
-        for (auto& o : all) {
+        for (auto& [options, named] : all) {
             Task t;
             t.index = s.tasks.size();
-            t.options = std::move(o);
-            t.name = folder_name(t.options, varying);
+            t.options = std::move(options);
             std::vector<std::string> args = {"lubdyn-shear"};
             for (auto& a : t.arguments()) args.push_back(std::move(a));
             std::vector<const char*> argv;
@@ -248,17 +231,15 @@ Sweep read_sweep(const std::filesystem::path& file) {
             if (shear::parse_options(static_cast<int>(argv.size()), argv.data(), t.params, out, err)) {
                 std::string m = err.str();
                 while (!m.empty() && m.back() == '\n') m.pop_back();
-                throw std::runtime_error("task " + std::to_string(t.index) + " (" + t.name + "): lubdyn-shear refuses its "
-                                         "options: " + m);
+                throw std::runtime_error("task " + std::to_string(t.index) + ": lubdyn-shear refuses its options: " + m);
             }
-            if (!names.insert(t.name).second) throw std::runtime_error("two tasks would share the folder " + t.name);
             t.point = {{"phi", format_number(t.params.phi)}, {"mu", format_number(t.params.mu)},
                        {"kn", format_number(t.params.kn)}};
-            for (const auto& k : varying) {
-                if (k == "seed" || k == "phi" || k == "mu" || k == "kn") continue;
-                const auto* v = value_of(t.options, k);
-                t.point.emplace_back(k, v ? *v : "default");  // lubdyn-shear's default
+            for (const auto& k : named) {
+                if (k != "seed" && k != "phi" && k != "mu" && k != "kn") t.point.emplace_back(k, *find_option(t.options, k));
             }
+            t.name = folder_name(t.params, t.point);
+            if (!names.insert(t.name).second) throw std::runtime_error("two tasks would share the folder " + t.name);
             t.cost_hours = estimated_cost_hours(t.params);
             s.tasks.push_back(std::move(t));
         }

@@ -83,7 +83,7 @@ def main():
     root = lambda name: ["--root", os.path.join(work, name)]
 
     r = sweep(exe, [tiny, "--list"] + root("a"))
-    if r.returncode != 0 or r.stdout.count("pending") != 4 or "phi0.5_seed2" not in r.stdout:
+    if r.returncode != 0 or r.stdout.count("pending") != 4 or "phi0.5_mu1_kn100000_seed2" not in r.stdout:
         fail(f"--list: {r.returncode} {r.stdout} {r.stderr}")
     r = sweep(exe, [tiny] + root("a"))
     if r.returncode != 0 or r.stdout.count(": completed") != 4:
@@ -124,7 +124,7 @@ def main():
     # Interrupted inside the first task, then resumed.
     b = os.path.join(work, "b")
     p = subprocess.Popen([exe, tiny] + root("b"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    csv = os.path.join(b, "phi0.45_seed1", "rheology.csv")
+    csv = os.path.join(b, "phi0.45_mu1_kn100000_seed1", "rheology.csv")
     deadline = time.time() + 300  # generous: the sanitizer build is much slower
     while time.time() < deadline and not (os.path.exists(csv) and len(read(csv).splitlines()) >= 4):
         time.sleep(0.02)
@@ -141,7 +141,7 @@ def main():
     sweep(exe, [tiny, "--collect"] + root("b"), check=True)
     # The rows before the stop are the uninterrupted run's; after it the trajectory departs at
     # rounding level (the resumed run sums over a fresh neighbour list), so the means agree closely.
-    whole, resumed = read(os.path.join(work, "a", "phi0.45_seed1", "rheology.csv")).splitlines(), read(csv).splitlines()
+    whole, resumed = read(os.path.join(work, "a", "phi0.45_mu1_kn100000_seed1", "rheology.csv")).splitlines(), read(csv).splitlines()
     stopped_at = next((k for k, (x, y) in enumerate(zip(whole, resumed)) if x != y), len(whole))
     if len(resumed) != len(whole) or stopped_at < 4:
         fail(f"the resumed task has {len(resumed)} lines (uninterrupted {len(whole)}), equal up to {stopped_at}")
@@ -152,7 +152,7 @@ def main():
     # One task alone, as a job array runs it.
     r = sweep(exe, [tiny, "--task", "2"] + root("c"))
     listed = sweep(exe, [tiny, "--list"] + root("c")).stdout
-    if r.returncode != 0 or listed.count("completed") != 1 or "phi0.45_seed2" not in r.stdout:
+    if r.returncode != 0 or listed.count("completed") != 1 or "phi0.45_mu1_kn100000_seed2" not in r.stdout:
         fail(f"--task 2: {r.returncode} {r.stdout} {listed}")
     r = sweep(exe, [tiny, "--task", "4"] + root("c"))
     if r.returncode != 2 or "tasks 0 to 3" not in r.stderr:
@@ -165,7 +165,7 @@ def main():
     if r.returncode != 1 or "FAILED" not in r.stdout or "phi" not in r.stdout or r.stdout.count(": completed") != 2:
         fail(f"a failing task: {r.returncode} {r.stdout} {r.stderr}")
     r = sweep(exe, [mixed, "--collect"] + root("d"))
-    if "left out phi0.9_seed1" not in r.stderr or len(read(os.path.join(work, "d", "ensemble.csv")).splitlines()) != 2:
+    if "left out phi0.9_mu1_kn100000_seed1" not in r.stderr or len(read(os.path.join(work, "d", "ensemble.csv")).splitlines()) != 2:
         fail(f"--collect with failed tasks: {r.returncode} {r.stderr}")
     print("check_sweep: --task K alone, a failing task reported while the others run")
 
