@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -197,8 +198,14 @@ Sweep read_sweep(const std::filesystem::path& file) {
             const auto* m = t ? (*t)["max-phi"].as_table() : nullptr;
             if (!t || !m || t->size() != 1) throw std::runtime_error("fit: a table with max-phi = {\"<mu>\" = phi, ...}");
             for (const auto& [mu, phi] : *m) {
-                if (!phi.is_number()) throw std::runtime_error("fit.max-phi." + std::string(mu.str()) + ": a number");
-                s.fit_max_phi[format_number(std::stod(std::string(mu.str())))] = phi.value<double>().value();
+                const std::string key(mu.str());
+                char* end = nullptr;
+                const double m_value = std::strtod(key.c_str(), &end);
+                if (!phi.is_number() || end == key.c_str() || *end != '\0') {
+                    throw std::runtime_error("fit.max-phi: \"" + key + "\": the keys are values of mu (\"0\", \"1\"), "
+                                             "the values numbers (the largest phi of the fit)");
+                }
+                s.fit_max_phi[format_number(m_value)] = phi.value<double>().value();
             }
         }
 
