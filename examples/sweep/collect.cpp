@@ -164,11 +164,18 @@ std::size_t collect(const Sweep& s, std::FILE* out) {
     std::ostringstream fits;
     for (std::size_t k = 1; k < groups[0].point.size(); ++k) fits << groups[0].point[k].first << ',';
     fits << "points,max_phi,c,c_error,phi_J,phi_J_error,lambda,lambda_error,reduced_chi2\n";
-    std::fprintf(out, "%-44s %5s %22s\n", "point", "seeds", "eta_r");
-    for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+    std::vector<std::string> labels;
+    int width = 5;
+    for (const auto& g : groups) {
         std::string label;
-        for (const auto& [k, v] : groups[gi].point) label += k + "=" + v + " ";
-        std::fprintf(out, "%-44s %5zu %12.5g +- %-8.2g\n", label.c_str(), groups[gi].seeds.size(), eta[gi][0], eta[gi][1]);
+        for (const auto& [k, v] : g.point) label += k + "=" + v + " ";
+        labels.push_back(label);
+        width = std::max(width, static_cast<int>(label.size()));
+    }
+    std::fprintf(out, "%-*s %5s %22s\n", width, "point", "seeds", "eta_r");
+    for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+        std::fprintf(out, "%-*s %5zu %12.5g +- %-8.2g\n", width, labels[gi].c_str(), groups[gi].seeds.size(), eta[gi][0],
+                     eta[gi][1]);
     }
     std::vector<bool> done(groups.size(), false);
     for (std::size_t gi = 0; gi < groups.size(); ++gi) {
@@ -188,6 +195,10 @@ std::size_t collect(const Sweep& s, std::FILE* out) {
         const bool weighted = std::all_of(err.begin(), err.end(), [](double x) { return std::isfinite(x) && x > 0.0; });
         std::string label;
         for (const auto& [k, v] : rest) label += k + "=" + v + " ";
+        if (phi.size() < 4) {
+            std::fprintf(out, "jamming fit %s: none (%zu phi up to %g; the fit needs 4)\n", label.c_str(), phi.size(), limit);
+            continue;
+        }
         try {
             const auto f = lubdyn::fit_jamming(phi, e, weighted ? std::span<const double>(err) : std::span<const double>());
             for (const auto& [k, v] : rest) fits << v << ',';
