@@ -12,7 +12,8 @@
   (counts and windows equal, means within 1e-6: the stop's checkpoint lies between outputs,
   where the resumed run's fresh neighbour list sums in another order).
 - --task K runs that task alone; a task that fails is reported with lubdyn-shear's reason and
-  the others still run; bad sweep files are refused naming the key, the task or the line.
+  the others still run; bad sweep files are refused naming the key, the task or the line; the
+  sweep files of examples/paper list (the full setting: 480 tasks).
 - With MPIEXEC: `mpirun -n 3 --oversubscribe` (rank 0 hands out, two ranks run) gives the same
   ensemble.csv as the serial run.
 - scripts/paper-figures draws, from the collected root, the figures its data allow (PNG and
@@ -168,6 +169,13 @@ def main():
     if "left out phi0.9_mu1_kn100000_seed1" not in r.stderr or len(read(os.path.join(work, "d", "ensemble.csv")).splitlines()) != 2:
         fail(f"--collect with failed tasks: {r.returncode} {r.stderr}")
     print("check_sweep: --task K alone, a failing task reported while the others run")
+
+    # The sweep files of examples/paper stay valid: the full setting is 480 tasks.
+    paper = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples", "paper")
+    for name, tasks in (("paper.toml", 480), ("reduced.toml", None), ("monolayer.toml", 2)):
+        r = sweep(exe, [os.path.join(paper, name), "--list"] + root("listed"))
+        if r.returncode != 0 or (tasks and f"{tasks} tasks" not in r.stdout):
+            fail(f"examples/paper/{name}: {r.returncode} {r.stdout[-300:]} {r.stderr}")
 
     # Bad sweep files.
     for text, expect in (("[base]\nbogus = 1\n", "bogus"), ("[base]\nout = \"x\"\n", "set by lubdyn-sweep"),
