@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <numeric>
 #include <unistd.h>
 
@@ -143,9 +144,14 @@ int main(int argc, char** argv) {
 
     int rank = 0, size = 1;
 #ifdef LUBDYN_SWEEP_MPI
-    MPI_Init(&argc, &argv);
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    // MPI only under an MPI launcher (mpirun, srun): a job-array task or a run by hand starts
+    // no MPI at all.
+    const bool mpi = std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
+    if (mpi) {
+        MPI_Init(&argc, &argv);
+        MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+        MPI_Comm_size(MPI_COMM_WORLD, &size);
+    }
 #endif
     int code = 0;
     try {
@@ -179,7 +185,7 @@ int main(int argc, char** argv) {
         code = 2;
     }
 #ifdef LUBDYN_SWEEP_MPI
-    MPI_Finalize();
+    if (mpi) MPI_Finalize();
 #endif
     return code;
 }

@@ -131,7 +131,7 @@ Report run_task(const Sweep& s, const Task& t, const std::filesystem::path& shea
                 write_text(folder / "task.status", "completed\n");
                 return finish(Outcome::completed, "had reached its strain");
             }
-            char b[3][32];
+            char b[2][32];
             std::snprintf(b[0], sizeof b[0], "%.17g", left);
             std::snprintf(b[1], sizeof b[1], "%.17g", std::max(0.0, t.steady_from() - resumed_at));
             overrides.insert(overrides.end(), {{"checkpoint", checkpoint.string()},

@@ -189,7 +189,10 @@ def main():
     print("check_sweep: bad sweep files refused, naming the key or line")
 
     if mpiexec:
-        env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+        # Open MPI keeps its own allocations to the end, in plug-ins it unloads, so a leak check
+        # would report them without naming them; the check stays on for the paths above.
+        env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+                   ASAN_OPTIONS=os.environ.get("ASAN_OPTIONS", "") + ":detect_leaks=0")
         r = sweep(exe, [tiny] + root("mpi"), prefix=[mpiexec, "-n", "3", "--oversubscribe"], env=env)
         if r.returncode != 0 or r.stdout.count(": completed") != 4:
             fail(f"mpirun -n 3: {r.returncode} {r.stdout} {r.stderr}")
