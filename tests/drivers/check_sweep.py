@@ -30,9 +30,9 @@ TINY = """root = "unused"
 [base]
 n = 40
 mu = 1
-strain = 0.6
+strain = 0.3
 every = 0.02
-steady-from = 0.2
+steady-from = 0.1
 solver = "direct"
 seed = {from = 1, to = 2}
 [[sweep]]
@@ -99,7 +99,7 @@ def main():
     if r.returncode != 0 or r.stdout.count("skipped") != 4:
         fail(f"options in another order should be the same tasks: {r.stdout}")
     changed = os.path.join(work, "changed.toml")
-    write(changed, TINY.replace("strain = 0.6", "strain = 0.7") % "[0.45, 0.5]")
+    write(changed, TINY.replace("strain = 0.3", "strain = 0.4") % "[0.45, 0.5]")
     r = sweep(exe, [changed, "--task", "0"] + root("a"))
     if r.returncode != 1 or "holds a run of other options" not in r.stdout:
         fail(f"a folder of other options should be left alone: {r.returncode} {r.stdout}")
@@ -118,7 +118,7 @@ def main():
         fail(f"ensemble.csv rows: {lines}")
     if any(not float(c["eta_r_mean"]) > 1.0 or not float(c["eta_r_sem"]) > 0.0 for c in cells):
         fail(f"ensemble.csv values: {lines}")
-    if int(cells[0]["samples"]) != 2 * 21 or float(cells[0]["window_from"]) != 0.2:  # rows at 0.2, 0.22, ..., 0.6
+    if int(cells[0]["samples"]) != 2 * 11 or float(cells[0]["window_from"]) != 0.1:  # rows at 0.1, 0.12, ..., 0.3
         fail(f"the steady window: {cells[0]['samples']} rows from {cells[0]['window_from']}")
     print("check_sweep: --list, a serial run, a second run that skips, --collect")
 
