@@ -44,18 +44,6 @@ std::vector<std::string> column_names() {
     return names;
 }
 
-void write_atomically(const std::filesystem::path& path, const std::string& text) {
-    std::filesystem::path tmp = path;
-    tmp += ".partial";
-    {
-        std::ofstream out(tmp);
-        out << text;
-        out.flush();
-        if (!out) throw std::runtime_error(tmp.string() + ": write failed");
-    }
-    std::filesystem::rename(tmp, path);
-}
-
 std::string json_number(double v) {
     if (!std::isfinite(v)) return "null";
     std::ostringstream s;

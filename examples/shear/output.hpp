@@ -27,9 +27,6 @@ std::vector<double> observable_values(const lubdyn::Rheology& r);
 /// Column names of rheology.csv after `strain,time`.
 std::vector<std::string> column_names();
 
-/// Writes `text` to `path` through a temporary file renamed over it.
-void write_atomically(const std::filesystem::path& path, const std::string& text);
-
 /// Minimal JSON text building (numbers with full precision, NaN as null).
 std::string json_number(double v);
 std::string json_string(const std::string& s);

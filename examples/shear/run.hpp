@@ -184,7 +184,7 @@ inline void write_pairs(const std::filesystem::path& path, const std::vector<lub
           << json_number(p.r.z()) << ',' << json_number(p.normal_force) << ',' << json_number(p.n1) << ','
           << json_number(p.theta * 180.0 / std::numbers::pi) << '\n';
     }
-    write_atomically(path, t.str());
+    lubdyn::io::write_file(path, t.str());
 }
 
 inline void write_angular(const std::filesystem::path& path, const lubdyn::AngularDistribution& a) {
@@ -197,7 +197,7 @@ inline void write_angular(const std::filesystem::path& path, const lubdyn::Angul
           << json_number(fmax > 0 ? a.mean_normal_force(b) / fmax : 0.0) << ',' << json_number(a.mean_pairs(b)) << ','
           << json_number(a.n1_over_sigma(b)) << '\n';
     }
-    write_atomically(path, t.str());
+    lubdyn::io::write_file(path, t.str());
 }
 
 template <class Sim>
@@ -273,7 +273,7 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
     // replaced whole, so that an interrupted rewrite loses nothing.
     std::size_t rows_kept = 0;
     const std::string kept = p.append ? rows_before(out("rheology.csv"), header, start - tolerance, rows_kept) : "";
-    write_atomically(out("rheology.csv"), header + '\n' + kept);
+    lubdyn::io::write_file(out("rheology.csv"), header + '\n' + kept);
     std::ofstream csv(out("rheology.csv"), std::ios::app);
     if (!csv) throw std::runtime_error(out("rheology.csv").string() + ": cannot open for writing");
     std::vector<double> now = state_values(sim);
@@ -376,12 +376,12 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
     attempt("angular.csv", [&] { write_angular(out("angular.csv"), angular); });
     if constexpr (Sim::dim == 2) {
         attempt("network.svg", [&] {
-            write_atomically(out("network.svg"), lubdyn::io::force_network_svg(sim.box(), sim.positions(), sim.radii(),
+            lubdyn::io::write_file(out("network.svg"), lubdyn::io::force_network_svg(sim.box(), sim.positions(), sim.radii(),
                                                                                 lubdyn::pair_normal_forces_of(sim)));
         });
     }
     attempt("summary.json", [&] {
-        write_atomically(out("summary.json"), summary_json(sim, p, kt, contact_law, status, wall, steady_from, avg, n, phi,
+        lubdyn::io::write_file(out("summary.json"), summary_json(sim, p, kt, contact_law, status, wall, steady_from, avg, n, phi,
                                                            sim.steps() - steps_before));
     });
     std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, angular.csv, final.conf, checkpoint.lubdyn)\n",

@@ -2,6 +2,7 @@
 // jamming fit of eta_r = c (phi_J - phi)^(-lambda) for each friction coefficient.
 #include "sweep.hpp"
 
+#include <lubdyn/io/config_file.hpp>
 #include <lubdyn/stress/averaging.hpp>
 #include <lubdyn/stress/jamming_fit.hpp>
 
@@ -158,7 +159,7 @@ std::size_t collect(const Sweep& s, std::FILE* out) {
         }
         csv << '\n';
     }
-    write_text(s.root / "ensemble.csv", csv.str());
+    lubdyn::io::write_file(s.root / "ensemble.csv", csv.str());
 
     // The fit, per friction coefficient (and per any other swept key but phi).
     std::ostringstream fits;
@@ -211,7 +212,7 @@ std::size_t collect(const Sweep& s, std::FILE* out) {
             std::fprintf(out, "jamming fit %s: none (%s)\n", label.c_str(), ex.what());
         }
     }
-    write_text(s.root / "jamming.csv", fits.str());
+    lubdyn::io::write_file(s.root / "jamming.csv", fits.str());
     std::fprintf(out, "lubdyn-sweep: wrote %s and %s\n", (s.root / "ensemble.csv").c_str(), (s.root / "jamming.csv").c_str());
     return left_out.size();
 }

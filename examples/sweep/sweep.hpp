@@ -66,9 +66,6 @@ Report run_task(const Sweep& s, const Task& t, const std::filesystem::path& shea
 void install_signal_forwarding();
 int stop_signal();
 
-/// Writes a whole file at once (a temporary renamed over it).
-void write_text(const std::filesystem::path& p, const std::string& text);
-
 /// Gathers every completed task into root/ensemble.csv and root/jamming.csv; returns the
 /// number of tasks left out (not completed). Writes a short table to `out`.
 std::size_t collect(const Sweep& s, std::FILE* out);

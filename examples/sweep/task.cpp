@@ -67,16 +67,6 @@ std::string joined(const std::vector<std::string>& args) {
 
 }  // namespace
 
-void write_text(const std::filesystem::path& p, const std::string& text) {
-    const auto tmp = std::filesystem::path(p.string() + ".partial");
-    {
-        std::ofstream out(tmp);
-        out << text;
-        if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-    }
-    std::filesystem::rename(tmp, p);
-}
-
 void install_signal_forwarding() {
     struct sigaction sa {};
     sa.sa_handler = forward;
@@ -115,7 +105,7 @@ Report run_task(const Sweep& s, const Task& t, const std::filesystem::path& shea
                                                "move it away or restore the sweep file");
             }
         } else {
-            write_text(args_file, args + '\n');
+            lubdyn::io::write_file(args_file, args + '\n');
         }
         const std::string state = first_line(folder / "task.status");
         if (state == "completed") return finish(Outcome::skipped, "");
@@ -128,7 +118,7 @@ Report run_task(const Sweep& s, const Task& t, const std::filesystem::path& shea
             resumed_at = clock ? clock->time : 0.0;  // strain = shear rate × time, time in 1/shear rate
             const double left = t.params.strain - resumed_at;
             if (left <= 1e-9 * std::max(1.0, t.params.strain)) {
-                write_text(folder / "task.status", "completed\n");
+                lubdyn::io::write_file(folder / "task.status", "completed\n");
                 return finish(Outcome::completed, "had reached its strain");
             }
             char b[2][32];
@@ -145,7 +135,7 @@ Report run_task(const Sweep& s, const Task& t, const std::filesystem::path& shea
         for (auto& a : argv_s) argv.push_back(a.data());
         argv.push_back(nullptr);
 
-        write_text(folder / "task.status", "running\n");
+        lubdyn::io::write_file(folder / "task.status", "running\n");
         const auto log = folder / "lubdyn-shear.log";
         {
             std::ofstream l(log, std::ios::app);
@@ -160,7 +150,7 @@ Report run_task(const Sweep& s, const Task& t, const std::filesystem::path& shea
         const int spawned = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
         posix_spawn_file_actions_destroy(&actions);
         if (spawned != 0) {
-            write_text(folder / "task.status", "failed: cannot start " + shear.string() + "\n");
+            lubdyn::io::write_file(folder / "task.status", "failed: cannot start " + shear.string() + "\n");
             return finish(Outcome::failed, "cannot start " + shear.string() + " (" + std::strerror(spawned) + ")");
         }
         child = pid;
@@ -171,18 +161,18 @@ Report run_task(const Sweep& s, const Task& t, const std::filesystem::path& shea
         child = 0;
         const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
         if (code == 0) {
-            write_text(folder / "task.status", "completed\n");
+            lubdyn::io::write_file(folder / "task.status", "completed\n");
             return finish(Outcome::completed, resumed_at > 0 ? "resumed at strain " + std::to_string(resumed_at) : "");
         }
         if ((code == 130 || code == 143) && WIFEXITED(status)) {
             const auto clock = lubdyn::io::read_checkpoint(checkpoint).clock;
             const std::string at = "interrupted at strain " + std::to_string(clock ? clock->time : 0.0);
-            write_text(folder / "task.status", at + "\n");
+            lubdyn::io::write_file(folder / "task.status", at + "\n");
             return finish(Outcome::interrupted, at);
         }
         std::string why = WIFEXITED(status) ? reason_in_log(log) : "killed by signal " + std::to_string(WTERMSIG(status));
         if (why.empty()) why = "exit code " + std::to_string(code);
-        write_text(folder / "task.status", "failed: " + why + "\n");
+        lubdyn::io::write_file(folder / "task.status", "failed: " + why + "\n");
         return finish(Outcome::failed, why + " (" + log.string() + ")");
     } catch (const std::exception& e) {
         return finish(Outcome::failed, e.what());

@@ -251,6 +251,10 @@ void write_checkpoint(std::ostream& out, const CheckpointRecord& checkpoint) {
     }
 }
 
+void write_file(const std::filesystem::path& path, const std::string& text) {
+    write_atomically(path, [&](std::ostream& out) { out << text; });
+}
+
 void write_config(const std::filesystem::path& path, const ConfigRecord& record) {
     write_atomically(path, [&](std::ostream& out) { write_config(out, record); });
 }

@@ -50,6 +50,10 @@ void write_config(std::ostream& out, const ConfigRecord& record);
 /// write never leaves a half-written configuration. \throws ConfigFileError
 void write_config(const std::filesystem::path& path, const ConfigRecord& record);
 
+/// \brief Writes `text` to a file atomically (a temporary file renamed over the target): a
+/// failed write leaves the old file, never half a new one. \throws ConfigFileError
+void write_file(const std::filesystem::path& path, const std::string& text);
+
 /// \brief A record of a configuration.
 template <int D>
 ConfigRecord to_record(const Configuration<D>& config) {
