@@ -89,7 +89,7 @@ void BM_Step(benchmark::State& state) {
     const char* model = std::is_same_v<Model, SqueezeTangential> ? "" : std::is_same_v<Model, SqueezeOnly> ? " squeeze" : " none";
     state.SetLabel(std::string(std::is_same_v<Contact, Coulomb> ? "mu=1" : "mu=0") + " threads=" + std::to_string(threads) +
                    (std::is_same_v<Solver, Reuse> ? " reuse" : " direct") +
-                   (Scheme::implicit_contacts ? " implicit" : " euler") + model);
+                   (Scheme::implicit_springs ? " implicit" : " euler") + model);
 }
 
 // The scenes that leave out work, beside the full one, from the same configurations.

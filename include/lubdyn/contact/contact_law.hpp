@@ -90,10 +90,16 @@ struct Coulomb {
     /// slides freely along its stretch, keeping |F_t| = μ F_n, while sliding across it turns
     /// the force with stiffness k_t ā.
     ContactStiffness stiffness(const PairGeometry& g, const State& s) const {
-        const double abar = 0.5 * (g.ai + g.aj), length = s.xi.norm();
+        const double abar = 0.5 * (g.ai + g.aj);
         if (!has_tangential_spring()) return {kn * abar, 0.0};
-        const bool sticks = length < (1.0 - 1e-9) * sliding_stretch(g);
-        return {kn * abar, kt * abar, sticks || length == 0.0 ? Vec3(Vec3::Zero()) : Vec3(s.xi / length)};
+        return {kn * abar, kt * abar, slides(g, s) ? Vec3(s.xi.normalized()) : Vec3(Vec3::Zero())};
+    }
+
+    /// Whether the contact's tangential force is on the Coulomb bound (it slides); a stretch of
+    /// zero length does not slide.
+    bool slides(const PairGeometry& g, const State& s) const {
+        const double length = s.xi.norm();
+        return has_tangential_spring() && length > 0.0 && length >= (1.0 - 1e-9) * sliding_stretch(g);
     }
 
     State next_state(const PairGeometry& g, const State& s, const Vec3& slide) const {

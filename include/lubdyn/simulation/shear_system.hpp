@@ -1,0 +1,371 @@
+/// \file
+/// \brief The system a scheme integrates: a state of the sheared suspension, and the one type
+/// that owns the pair list, the velocity solver and the forces and answers "velocities and
+/// forces of this state, with implicit step τ" (MODEL.md sections 2, 4 and 6).
+#pragma once
+
+#include <lubdyn/contact/contact_history.hpp>
+#include <lubdyn/contact/contact_law.hpp>
+#include <lubdyn/contact/contact_stiffness.hpp>
+#include <lubdyn/core/timing.hpp>
+#include <lubdyn/init/particles.hpp>
+#include <lubdyn/neighbors/pair_list.hpp>
+#include <lubdyn/solver/velocity_solver.hpp>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+namespace lubdyn {
+
+/// \brief Parameters of a simulation that are not the physics.
+struct SimulationOptions {
+    double skin = 0.3;  ///< neighbour-list skin, units a
+};
+
+/// \brief What a step changes: the configuration (positions wrapped into the box, the box's
+/// strain and Lees–Edwards offset) and the contact states. A scheme steps into a copy and the
+/// simulation commits it when the step succeeds.
+template <int D, class ContactState>
+struct ShearState {
+    Configuration<D> config;
+    ContactHistory<ContactState> contacts;
+};
+
+/// \brief The velocities of a state and the spring forces they balance.
+///
+/// V = U − U∞ (`dofs` per particle) solves (R_FU + τ K_C) V = R_FE:E∞ + F_C(x) − τ K_C U∞:
+/// with τ = 0 the springs are explicit, R_FU V = R_FE:E∞ + F_C(x); with τ > 0 they are linearly
+/// implicit over a step τ (MODEL.md section 6), and `f_contact` is the springs' force at the end
+/// of that step, F_C(x) − τ K_C U, which R_FU V_C balances. `springs` holds each touching pair's
+/// part of it (the force on i), for the stress; empty with τ = 0, where the law's force is used.
+struct ShearSolution {
+    Eigen::VectorXd v;
+    Eigen::VectorXd f_contact;
+    ContactHistory<ContactForce> springs;
+    double tau = 0.0;           ///< the implicit step of the springs (units 1/γ̇); 0: explicit
+    std::uint64_t assembly = 0;  ///< which assembly of the system's R_FU it was solved with
+};
+
+/// \brief Velocities to move with and contact sliding velocities, at one instant.
+struct ShearMotion {
+    std::vector<Vec3> velocity;                // full U = U∞ + V of each particle
+    std::vector<std::pair<Pair, Vec3>> slide;  // touching pairs (sorted) and sliding velocity
+    double max_speed = 0.0;                    // largest |U − U∞| and sliding speed
+
+    const Vec3* slide_of(const Pair& p) const {
+        auto it = std::lower_bound(slide.begin(), slide.end(), p.key(),
+                                   [](const auto& e, std::uint64_t k) { return e.first.key() < k; });
+        return it != slide.end() && it->first == p ? &it->second : nullptr;
+    }
+};
+
+/// \brief A sheared suspension of spheres: lubrication model M, contact law C, linear solver S.
+///
+/// It owns what is a function of a state but not part of it: the pair list (kept for the state
+/// last attached or advanced), the assembled and factorized R_FU, and the force terms. Schemes
+/// ask it to `solve` a state for its velocities with an implicit step τ, to turn a solution into
+/// a `motion`, and to `advance` a state by a motion; they never touch its members. Units:
+/// lengths a, time 1/γ̇, velocities aγ̇, forces F₀ = 6πη₀a²γ̇.
+template <int D, LubricationModel M, ContactLaw C, LinearSolver S = DefaultLinearSolver>
+class ShearSystem {
+public:
+    static constexpr int dim = D;
+    static constexpr int dofs = Dim<D>::dofs;
+    using Model = M;
+    using ContactLawType = C;
+    using ContactState = typename C::State;
+    using State = ShearState<D, ContactState>;
+    using Solution = ShearSolution;
+    using Motion = ShearMotion;
+    using Solver = VelocitySolver<D, M, S, TorqueFreeContactLaw<C>>;
+
+    ShearSystem(Lubrication<M> lubrication, C contact, S solver = S{}, SimulationOptions options = {})
+        : contact_(contact), pairs_({.max_gap = lubrication.range(), .skin = options.skin}),
+          solver_(lubrication, std::move(solver)) {
+        contact_.validate();
+    }
+
+    /// \brief Wraps a configuration into its box, checks it and builds its pair list; every
+    /// touching pair starts unstretched.
+    /// \throws InvalidParameter for a non-finite position, a non-positive radius, a 2D particle
+    /// off the plane or two coincident centres, naming them.
+    State prepare(Configuration<D> config) {
+        const auto& p = config.particles;
+        require_parameter(p.position.size() == p.radius.size() && p.size() > 0, "particles", p.size(),
+                          "at least one, with as many radii as positions");
+        for (std::size_t k = 0; k < p.size(); ++k) {
+            require_parameter(std::isfinite(p.radius[k]) && p.radius[k] > 0.0, "radius[" + std::to_string(k) + "]",
+                              p.radius[k], "a finite value > 0");
+            require_parameter(p.position[k].allFinite(), "position[" + std::to_string(k) + "]",
+                              p.position[k].transpose(), "finite coordinates");
+            if constexpr (D == 2) {
+                require_parameter(p.position[k].z() == 0.0, "position[" + std::to_string(k) + "].z",
+                                  p.position[k].z(), "0 in a 2D monolayer");
+            }
+        }
+        for (auto& r : config.particles.position) r = config.box.wrap(r);
+        State s{std::move(config), {}};
+        attach(s);
+        // Two centres at one point have no line of centres: no normal, no lubrication.
+        for (const Pair& pr : pairs_.pairs()) {
+            const double d = s.config.box.separation(s.config.particles.position[pr.i], s.config.particles.position[pr.j]).norm();
+            require_parameter(d > 1e-9 * std::min(s.config.particles.radius[pr.i], s.config.particles.radius[pr.j]),
+                              "positions of particles " + std::to_string(pr.i) + " and " + std::to_string(pr.j), d,
+                              "distinct centres (distance > 1e-9 a)");
+        }
+        s.contacts = restored_contacts(s, {});
+        return s;
+    }
+
+    /// \brief Rebuilds the pair list from a state's positions (the state a failed trial
+    /// returns to, or one restored from a checkpoint).
+    void attach(const State& s) {
+        ScopedTimer t(neighbor_time_);
+        pairs_.build(s.config.box, positions(s), radii(s));
+        ++assemblies_;  // R_FU no longer belongs to the list
+    }
+
+    /// \brief The contact states of `s`'s touching pairs taken from `states`, a touching pair
+    /// without one starting unstretched.
+    /// \throws InvalidParameter for a state of a pair that is not touching.
+    ContactHistory<ContactState> restored_contacts(const State& s, const ContactHistory<ContactState>& states) const {
+        ContactHistory<ContactState> next;
+        if constexpr (C::tracks_history) {
+            std::size_t used = 0;
+            for_each_touching(s, [&](std::size_t, const Pair& p, const PairGeometry&) {
+                const ContactState* c = states.find(p);
+                used += c != nullptr;
+                next.push_back(p, c ? *c : ContactState{});
+            });
+            if (used != states.size()) {
+                for (const auto& e : states.entries()) {
+                    require_parameter(next.find(e.pair) != nullptr,
+                                      "contact state of pair (" + std::to_string(e.pair.i) + ", " + std::to_string(e.pair.j) +
+                                          ")",
+                                      "given", "only for touching pairs");
+                }
+            }
+        }
+        return next;
+    }
+
+    /// \brief The velocities of state `s` (whose pair list is the system's) with the springs
+    /// linearly implicit over a step `tau` (0: explicit).
+    /// \throws NumericalError if R_FU (+ τ K_C) is not positive definite or V is not finite.
+    Solution solve(const State& s, double tau) {
+        Solution sol;
+        sol.tau = tau;
+        const std::size_t n = s.config.particles.size();
+        {
+            ScopedTimer t(contact_time_);
+            sol.f_contact.setZero(static_cast<Eigen::Index>(n * dofs));
+            for_each_touching(s, [&](std::size_t, const Pair& p, const PairGeometry& g) {
+                add_pair_force(sol.f_contact, p, g, contact_.force(g, state_of(s, p)));
+            });
+        }
+        if (tau > 0.0) {
+            solver_.assemble(s.config.box, positions(s), radii(s), pairs_.pairs());  // R_FU waits for the split
+            solve_implicit(s, sol);
+        } else {
+            solver_.update(s.config.box, positions(s), radii(s), pairs_.pairs());
+            Eigen::MatrixXd rhs = solver_.strain_force() + sol.f_contact;
+            solver_.solve(rhs);
+            sol.v = rhs.col(0);
+        }
+        sol.assembly = ++assemblies_;
+        require_finite(s, sol.v, "velocities");
+        return sol;
+    }
+
+    /// \brief V_H = R_FU⁻¹ (R_FE : E∞), the motion the imposed flow drives, for a solution of
+    /// `s` (V_C = V − V_H); R_FU is factorized now if the solve did not need it.
+    /// \throws NumericalError if it is not finite.
+    Eigen::VectorXd velocity_hydro(const State& s, const Solution& sol) const {
+        if (sol.assembly != assemblies_) {  // R_FU is another state's
+            solver_.update(s.config.box, positions(s), radii(s), pairs_.pairs());
+        } else if (!solver_.factorized()) {
+            solver_.factorize(s.config.box, positions(s), radii(s), pairs_.pairs());
+        }
+        Eigen::MatrixXd vh = solver_.strain_force();
+        solver_.solve(vh);
+        require_finite(s, vh.col(0), "velocities V_H");
+        return vh.col(0);
+    }
+
+    /// \brief The full velocities U = U∞ + V of a solution and the sliding velocities of its
+    /// contacts; only a tangential spring has a state that sliding moves, so only then are
+    /// they computed, and only then do they count in the largest speed (MODEL.md section 6).
+    Motion motion(const State& s, const Solution& sol) const {
+        ScopedTimer t(contact_time_);
+        Motion m;
+        const std::size_t n = s.config.particles.size();
+        m.velocity.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const Vec3 u = translational_part<D>(sol.v, i);
+            m.velocity[i] = s.config.box.affine_velocity(s.config.particles.position[i]) + u;
+            m.max_speed = std::max(m.max_speed, u.norm());
+        }
+        if (contact_.has_tangential_spring()) {
+            const Vec3 omega_flow = shear_angular_velocity();
+            for_each_touching(s, [&](std::size_t, const Pair& p, const PairGeometry& g) {
+                const Vec3 du = translational_part<D>(sol.v, p.j) - translational_part<D>(sol.v, p.i) +
+                                LeesEdwardsBox<D>::affine_velocity_difference(g.r);
+                const Vec3 v = sliding_velocity(g, du, omega_flow + angular_part<D>(sol.v, p.i),
+                                                omega_flow + angular_part<D>(sol.v, p.j));
+                m.slide.emplace_back(p, v);
+                m.max_speed = std::max(m.max_speed, v.norm());
+            });
+        }
+        return m;
+    }
+
+    /// \brief Moves `s` by `m` over dt from its positions, advances the strain, and sets its
+    /// contact states: those of `from` slid by m's (or, where m lacks a contact, `fallback`'s)
+    /// sliding velocity × dt, evaluated at the new geometry; a new contact starts unstretched.
+    void advance(State& s, const Motion& m, double dt, const ContactHistory<ContactState>& from,
+                 const Motion* fallback = nullptr) {
+        auto& x = s.config.particles.position;
+        for (std::size_t i = 0; i < x.size(); ++i) x[i] += dt * m.velocity[i];
+        s.config.box.advance_strain(dt);
+        for (auto& r : x) r = s.config.box.wrap(r);
+        {
+            ScopedTimer t(neighbor_time_);
+            if (pairs_.update(s.config.box, positions(s), radii(s))) ++assemblies_;
+        }
+        ScopedTimer t(contact_time_);
+        s.contacts.clear();
+        if constexpr (C::tracks_history) {
+            for_each_touching(s, [&](std::size_t, const Pair& p, const PairGeometry& g) {
+                const ContactState* old = from.find(p);
+                if (!old) {
+                    s.contacts.push_back(p, ContactState{});
+                    return;
+                }
+                const Vec3* v = m.slide_of(p);
+                if (!v && fallback) v = fallback->slide_of(p);
+                s.contacts.push_back(p, contact_.next_state(g, *old, v ? Vec3(*v * dt) : Vec3(Vec3::Zero())));
+            });
+        }
+    }
+
+    /// \brief Calls `f(index, pair, geometry)` for every touching pair (ξ ≤ 0) of `s`; the
+    /// index is the pair's in the pair list and in R_FU's pattern.
+    template <class F>
+    void for_each_touching(const State& s, F&& f) const {
+        const auto pairs = pairs_.pairs();
+        for (std::size_t k = 0; k < pairs.size(); ++k) {
+            const PairGeometry g = pair_geometry(s.config.box, positions(s), radii(s), pairs[k]);
+            if (g.in_contact()) f(k, pairs[k], g);
+        }
+    }
+
+    /// \brief A touching pair's contact state (unstretched for a law without history).
+    ContactState state_of(const State& s, const Pair& p) const {
+        if constexpr (C::tracks_history) {
+            if (const ContactState* c = s.contacts.find(p)) return *c;
+        }
+        return ContactState{};
+    }
+
+    /// \brief The spring force on i of a touching pair that a solution's velocities balance:
+    /// the law's force in the pair's state, and with implicit springs its change over the step.
+    ContactForce spring_force(const State& s, const Solution& sol, const Pair& p, const PairGeometry& g) const {
+        if (const ContactForce* f = sol.springs.find(p)) return *f;
+        return contact_.force(g, state_of(s, p));
+    }
+
+    std::span<const Pair> pairs() const { return pairs_.pairs(); }
+    std::size_t neighbor_builds() const { return pairs_.builds(); }
+    const Lubrication<M>& lubrication() const { return solver_.lubrication(); }
+    const C& contact_law() const { return contact_; }
+    const Solver& velocity_solver() const { return solver_; }
+    /// \brief Where the solves so far spent their time.
+    PhaseTimes times() const {
+        PhaseTimes t = solver_.times();
+        t.neighbors = neighbor_time_;
+        t.contacts = contact_time_;
+        return t;
+    }
+
+private:
+    static std::span<const Vec3> positions(const State& s) { return s.config.particles.position; }
+    static std::span<const double> radii(const State& s) { return s.config.particles.radius; }
+
+    void require_finite(const State& s, const Eigen::VectorXd& v, const char* what) const {
+        if (!v.allFinite()) {
+            throw NumericalError(std::string(what) + " are not finite at strain " + std::to_string(s.config.box.strain()));
+        }
+    }
+
+    // Linearly implicit springs over τ = sol.tau: V from R_FU + τ K_C, and F_C becomes the
+    // spring force at the end of the step, F_C(x) − τ K_C U, so that R_FU V_C = F_C with
+    // V_C = V − V_H (the implicit term is a contact force). Each pair's part is kept for the stress.
+    void solve_implicit(const State& s, Solution& sol) {
+        struct Spring {
+            std::size_t k;  // index in the pair list and R_FU's pattern
+            PairGeometry g;
+            ContactForce f;  // the law's force in the pair's state
+            PairMatrix tauK;
+        };
+        std::vector<Spring> springs;
+        Eigen::VectorXd rhs_contact = sol.f_contact;  // F_C − τ K_C U∞
+        {
+            ScopedTimer t(contact_time_);
+            for_each_touching(s, [&](std::size_t k, const Pair& p, const PairGeometry& g) {
+                const ContactState c = state_of(s, p);
+                const PairMatrix tauK = sol.tau * contact_stiffness_matrix(g, contact_.stiffness(g, c));
+                add_pair_vector(rhs_contact, p, -tauK * imposed_pair_velocity<D>(g));
+                springs.push_back({k, g, contact_.force(g, c), tauK});
+            });
+        }
+        const auto pairs = pairs_.pairs();
+        solver_.update_augmented(s.config.box, positions(s), radii(s), pairs, [&](ResistanceMatrix<D>& A) {
+            for (const Spring& sp : springs) {
+                A.add_diagonal(pairs[sp.k].i, restrict_block<D>(sp.tauK.template topLeftCorner<6, 6>()));
+                A.add_diagonal(pairs[sp.k].j, restrict_block<D>(sp.tauK.template bottomRightCorner<6, 6>()));
+                A.add_pair(sp.k, restrict_block<D>(sp.tauK.template topRightCorner<6, 6>()));
+            }
+        });
+        Eigen::MatrixXd v = solver_.strain_force() + rhs_contact;
+        solver_.solve_augmented(v);
+        sol.v = v.col(0);
+        ScopedTimer t(contact_time_);
+        for (const Spring& sp : springs) {
+            const Pair& p = pairs[sp.k];
+            const PairVector df =
+                -sp.tauK * (imposed_pair_velocity<D>(sp.g) + pair_velocity_relative_to_flow<D>(sol.v, p.i, p.j));
+            add_pair_vector(sol.f_contact, p, df);
+            const Vec3 dfn = df.head<3>().dot(sp.g.n) * sp.g.n;
+            sol.springs.push_back(p, {sp.f.normal + dfn, sp.f.tangential + df.head<3>() - dfn});
+        }
+    }
+
+    // A contact force on i (and its reaction on j) with its torques about both centres.
+    static void add_pair_force(Eigen::VectorXd& f, const Pair& p, const PairGeometry& g, const ContactForce& c) {
+        const Vec3 fi = c.total();
+        add(f, p.i, fi, (g.ai * g.n).cross(c.tangential));
+        add(f, p.j, -fi, (-g.aj * g.n).cross(-c.tangential));
+    }
+
+    // Adds a pair's generalized forces (F_i, T_i, F_j, T_j) to a dofs-per-particle vector.
+    static void add_pair_vector(Eigen::VectorXd& f, const Pair& p, const PairVector& ft) {
+        add(f, p.i, ft.head<3>(), ft.segment<3>(3));
+        add(f, p.j, ft.segment<3>(6), ft.tail<3>());
+    }
+
+    static void add(Eigen::VectorXd& f, std::size_t i, const Vec3& force, const Vec3& torque) {
+        for (int c = 0; c < dofs; ++c) {
+            const int k = dof_component<D>(c);
+            f[static_cast<Eigen::Index>(i * dofs + c)] += k < 3 ? force[k] : torque[k - 3];
+        }
+    }
+
+    C contact_;
+    PairList<D> pairs_;
+    mutable Solver solver_;  // the split V_H solves on demand
+    std::uint64_t assemblies_ = 0;  // counts pair-list rebuilds and solves, so a solution knows its R_FU
+    mutable double neighbor_time_ = 0.0, contact_time_ = 0.0;
+};
+
+}  // namespace lubdyn
