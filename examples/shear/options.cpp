@@ -20,6 +20,8 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     app.add_option("--delta", p.delta, "lubrication regularization delta (reduced gap)");
     app.add_option("--max-gap", p.max_gap, "lubrication range xi_max (reduced gap)");
     app.add_option("--dmax", p.dmax, "largest displacement per step, units a");
+    app.add_option("--dt", p.dt, "a fixed step instead of --dmax's rule, units 1/shear rate, in (0, 1]")
+        ->default_str("off");
     app.add_option("--integrator", p.integrator,
                    "euler, pc (mid-point predictor-corrector) or implicit (Euler with linearly implicit contact springs)")
         ->check(CLI::IsMember({"euler", "pc", "implicit"}));

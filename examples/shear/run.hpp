@@ -43,6 +43,7 @@ inline std::vector<lubdyn::io::ParameterRecord> run_parameters(const Params& p, 
             {"contact_law", contact_law},         {"mu", json_number(p.mu)},
             {"kn", json_number(p.kn)},            {"kt", json_number(contact_law == "coulomb" ? kt : 0.0)},
             {"integrator", p.integrator},         {"dmax", json_number(p.dmax)},
+            {"dt", json_number(p.dt)},
             {"solver", p.solver},                 {"tolerance", json_number(p.tolerance)},
             {"skin", json_number(p.skin)},        {"threads", std::to_string(p.threads)}};
 }
@@ -114,15 +115,29 @@ lubdyn::io::CheckpointRecord checkpoint_of(const Sim& sim, const std::vector<lub
     return c;
 }
 
+// --dmax's rule, or a fixed step where --dt is given: one control type, so that each scheme's
+// run loop is compiled once.
+struct DriverStepControl {
+    lubdyn::MaxDisplacement adaptive;
+    double fixed_dt = 0.0;  // > 0: every step this long (units 1/γ̇)
+
+    void validate() const {
+        adaptive.validate();
+        if (fixed_dt != 0.0) lubdyn::FixedStep{.dt = fixed_dt}.validate();
+    }
+    double time_step(double max_speed) const { return fixed_dt > 0.0 ? fixed_dt : adaptive.time_step(max_speed); }
+};
+
 // Strain between samples of the steady averages: every/10 unless given.
 inline double sample_interval(const Params& p) { return p.sample < 0.0 ? 0.1 * p.every : p.sample; }
 
-// dt, steps, contacts, max_overlap, then every component's observables.
+// dt, steps, contacts, max_overlap, sliding_fraction, then every component's observables.
 template <class Sim>
 std::vector<double> state_values(const Sim& sim) {
     const lubdyn::StressComponents s = lubdyn::stress_of(sim);
-    std::vector<double> v = {sim.last_dt(), static_cast<double>(sim.steps()), static_cast<double>(sim.contact_count()),
-                             sim.max_overlap()};
+    const auto contacts = static_cast<double>(sim.contact_count());
+    std::vector<double> v = {sim.last_dt(), static_cast<double>(sim.steps()), contacts, sim.max_overlap(),
+                             contacts > 0 ? static_cast<double>(sim.sliding_count()) / contacts : 0.0};
     for (const auto& c : components()) {
         const auto o = observable_values(lubdyn::rheology(c.of(s), Sim::dim));
         v.insert(v.end(), o.begin(), o.end());
@@ -224,6 +239,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     param("lubrication", json_string(p.lubrication), "-");
     param("integrator", json_string(p.integrator), "-");
     param("dmax", json_number(p.dmax), "a");
+    param("dt", json_number(p.dt > 0.0 ? p.dt : std::nan("")), "1/gammadot");
     param("strain", json_number(p.strain), "-");
     param("every", json_number(p.every), "strain");
     param("steady_from", json_number(steady_from), "strain");
@@ -281,7 +297,7 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
     // signal) adds no row for its start.
     const bool start_row = !p.append || std::abs(start / p.every - std::round(start / p.every)) * p.every <= tolerance;
     if (start_row) write_row(csv, sim.strain(), sim.time(), now);
-    const std::size_t overlap_column = 3, eta_r_column = 4;  // after dt, steps, contacts, max_overlap
+    const std::size_t overlap_column = 3, eta_r_column = 5;  // dt, steps, contacts, max_overlap, sliding_fraction
     // The model assumes small overlaps; say so once when one passes 10 % of a radius.
     bool overlap_warned = false;
     auto check_overlap = [&] {
@@ -399,7 +415,7 @@ int run(const Params& p) {
     require_parameter(p.threads >= 1, "threads", p.threads, ">= 1");
     const double kt = p.kt < 0.0 ? 0.5 * p.kn : p.kt;
     const Lubrication<Model> lub{.delta = p.delta, .max_gap = p.max_gap};
-    const MaxDisplacement control{.d_max = p.dmax};
+    const DriverStepControl control{.adaptive = {.d_max = p.dmax}, .fixed_dt = p.dt};
     const std::string source = !p.checkpoint.empty() ? p.checkpoint : (!p.config.empty() ? p.config : "generated");
     auto go = [&](auto contact, auto scheme, const char* name) {
         // Everything is validated here, before the output folder is touched.

@@ -20,6 +20,7 @@ struct Params {
     double delta = 1e-3;
     double max_gap = 0.5;
     double dmax = 5e-4;
+    double dt = 0.0;  // > 0: a fixed step of this length (units 1/γ̇) instead of --dmax's rule
     std::string integrator = "euler";
     std::string lubrication = "tangential";
     double strain = 1.0;

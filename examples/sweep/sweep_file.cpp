@@ -152,12 +152,14 @@ std::vector<std::string> Task::arguments(const Options& overrides) const {
 
 double estimated_cost_hours(const shear::Params& p) {
     // Calibrated at N = 1000, phi = 0.56, mu = 1, Euler, d_max 5e-4 (0.2 h per strain on one core,
-    // docs/benchmarks.md); steps go as 1/d_max, a step as N^1.5; a rough ranking, not a promise.
+    // docs/benchmarks.md, 62550 steps per strain); steps go as 1/d_max (or 1/dt for a fixed step),
+    // a step as N^1.5; a rough ranking, not a promise.
+    const double steps = p.dt > 0.0 ? 1.0 / (62550.0 * p.dt) : 5e-4 / p.dmax;
     const double scheme = p.integrator == "implicit" ? 2.8 : p.integrator == "pc" ? 2.0 : 1.0;
     const double friction = p.mu > 0.0 ? 1.0 : 0.5;
     const double dim = p.dim == 3 ? 1.0 : 0.2;
     const double lubrication = p.lubrication == "none" ? 0.02 : p.lubrication == "squeeze" ? 0.3 : 1.0;
-    return 0.2 * p.strain * std::pow(static_cast<double>(p.n) / 1000.0, 1.5) * (5e-4 / p.dmax) * scheme * friction * dim *
+    return 0.2 * p.strain * std::pow(static_cast<double>(p.n) / 1000.0, 1.5) * steps * scheme * friction * dim *
            lubrication;
 }
 
