@@ -21,6 +21,9 @@ struct Window {
     std::vector<std::string> names;
     std::vector<std::vector<double>> series;
     double from = 0.0, to = 0.0;
+    double steps_from = 0.0, steps_to = 0.0;  // the step counter at both ends
+
+    double steps_per_strain() const { return to > from ? (steps_to - steps_from) / (to - from) : std::nan(""); }
 };
 
 std::vector<std::string> split(const std::string& line) {
@@ -37,9 +40,13 @@ Window steady_window(const std::filesystem::path& csv, double from) {
     if (!in || !std::getline(in, line)) throw std::runtime_error(csv.string() + ": cannot read");
     const auto header = split(line);
     std::vector<std::size_t> columns;
+    std::size_t steps_column = 0;
     Window w;
     for (std::size_t k = 2; k < header.size(); ++k) {
-        if (header[k] == "steps") continue;
+        if (header[k] == "steps") {
+            steps_column = k;
+            continue;
+        }
         columns.push_back(k);
         w.names.push_back(header[k]);
     }
@@ -50,8 +57,13 @@ Window steady_window(const std::filesystem::path& csv, double from) {
         if (cells.size() != header.size()) throw std::runtime_error(csv.string() + ": a row of " + std::to_string(cells.size()) + " cells");
         const double strain = std::stod(cells[0]);
         if (strain < from - 1e-9) continue;
-        if (std::isnan(w.from)) w.from = strain;
+        const double steps = steps_column > 0 ? std::stod(cells[steps_column]) : std::nan("");
+        if (std::isnan(w.from)) {
+            w.from = strain;
+            w.steps_from = steps;
+        }
         w.to = strain;
+        w.steps_to = steps;
         for (std::size_t q = 0; q < columns.size(); ++q) {
             const std::string& c = cells[columns[q]];
             w.series[q].push_back(c == "null" ? std::nan("") : std::stod(c));
@@ -121,13 +133,14 @@ std::size_t collect(const Sweep& s, std::FILE* out) {
         g.point = std::move(full);
     }
 
-    // Mean over seeds of each seed's window mean; standard error over seeds, or with one seed
-    // the blocking error of its rows.
+    // Mean over seeds of each seed's window mean, and its standard error two ways: from the
+    // spread of the seeds' means, and from their blocking errors combined, √(Σ e_k²)/K. A few
+    // seeds can agree by chance far better than their windows allow, so `_sem` is the larger.
     const auto& names = groups[0].seeds[0].names;
     std::ostringstream csv;
     for (const auto& [k, v] : groups[0].point) csv << k << ',';
-    csv << "seeds,samples,window_from,window_to";
-    for (const auto& n : names) csv << ',' << n << "_mean," << n << "_sem";
+    csv << "seeds,samples,window_from,window_to,steps_per_strain";
+    for (const auto& n : names) csv << ',' << n << "_mean," << n << "_sem," << n << "_spread," << n << "_blocking";
     csv << '\n';
     std::vector<std::vector<double>> eta(groups.size(), std::vector<double>(2));
     const auto eta_column = std::find(names.begin(), names.end(), "eta_r") - names.begin();
@@ -140,21 +153,29 @@ std::size_t collect(const Sweep& s, std::FILE* out) {
             from = std::min(from, w.from);
             to = std::max(to, w.to);
         }
+        std::vector<double> steps;
+        for (const auto& w : g.seeds) steps.push_back(w.steps_per_strain());
         for (const auto& [k, v] : g.point) csv << v << ',';
-        csv << g.seeds.size() << ',' << samples << ',' << number(from) << ',' << number(to);
+        csv << g.seeds.size() << ',' << samples << ',' << number(from) << ',' << number(to) << ',' << number(mean_of(steps));
+        const auto seeds = static_cast<double>(g.seeds.size());
         for (std::size_t q = 0; q < names.size(); ++q) {
             std::vector<double> means;
-            for (const auto& w : g.seeds) means.push_back(mean_of(w.series[q]));
+            double blocking2 = 0.0;
+            for (const auto& w : g.seeds) {
+                means.push_back(mean_of(w.series[q]));
+                const double e = lubdyn::blocking_mean(w.series[q]).error;
+                blocking2 += e * e;
+            }
             const double m = mean_of(means);
-            double sem = std::nan("");
+            double spread = std::nan("");
             if (means.size() > 1) {
                 double var = 0.0;
                 for (double x : means) var += (x - m) * (x - m);
-                sem = std::sqrt(var / static_cast<double>(means.size() - 1) / static_cast<double>(means.size()));
-            } else {
-                sem = lubdyn::blocking_mean(g.seeds[0].series[q]).error;
+                spread = std::sqrt(var / (seeds - 1.0) / seeds);
             }
-            csv << ',' << number(m) << ',' << number(sem);
+            const double blocking = std::sqrt(blocking2) / seeds;
+            const double sem = std::isnan(spread) ? blocking : std::isnan(blocking) ? spread : std::max(spread, blocking);
+            csv << ',' << number(m) << ',' << number(sem) << ',' << number(spread) << ',' << number(blocking);
             if (static_cast<std::ptrdiff_t>(q) == eta_column) eta[gi] = {m, sem};
         }
         csv << '\n';
