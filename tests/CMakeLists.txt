@@ -76,6 +76,12 @@ if(TARGET lubdyn-shear)
                    ${PROJECT_BINARY_DIR}/examples/precision/lubdyn-precision ${CMAKE_CURRENT_BINARY_DIR}/precision)
 endif()
 
+if(TARGET lubdyn-shear)
+  add_test(NAME step_error_tool
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_step_error.py $<TARGET_FILE:lubdyn-shear>
+                   ${PROJECT_BINARY_DIR}/examples/precision/lubdyn-step-error ${CMAKE_CURRENT_BINARY_DIR}/step_error)
+endif()
+
 if(TARGET lubdyn-sweep)
   get_property(sweep_mpiexec GLOBAL PROPERTY LUBDYN_SWEEP_MPIEXEC)
   add_test(NAME sweep
