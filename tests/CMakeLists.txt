@@ -14,7 +14,7 @@ endfunction()
 
 lubdyn_test_executable(test_foundation
   SOURCES box/test_lees_edwards_box.cpp neighbors/test_pair_list.cpp
-          init/test_random_bidisperse.cpp io/test_config_file.cpp
+          init/test_random_bidisperse.cpp io/test_config_file.cpp io/test_gsd_file.cpp
   LIBS lubdyn::lubdyn lubdyn::io)
 
 include(header_check.cmake)

@@ -7,6 +7,7 @@
 
 #include <numbers>
 #include <span>
+#include <vector>
 
 namespace lubdyn {
 
@@ -58,17 +59,29 @@ PairMotion pair_motion(const Eigen::VectorXd& v, const Pair& p) {
     return m;
 }
 
-/// \brief The stress of a state: positions, pairs, V_H, V_C and a callable giving the
-/// contact (spring) force on i for a touching pair, `contact_force(pair, geometry)`.
-template <int D, LubricationModel M, class ContactForceOf>
-StressComponents compute_stress(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box,
-                                std::span<const Vec3> positions, std::span<const double> radii,
-                                std::span<const Pair> pairs, const Eigen::VectorXd& v_hydro,
-                                const Eigen::VectorXd& v_contact, ContactForceOf&& contact_force) {
+/// \brief The parts of `StressComponents` a pair contributes to.
+enum class StressPart {
+    hydro_lubrication,
+    contact_lubrication,
+    contact_normal,
+    contact_tangential,
+    reduced_hydro,
+    reduced_contact_lubrication,
+};
+
+/// \brief Calls `f(part, pair, S_i, S_j)` for every term a pair adds to the stress of a state
+/// (positions, pairs, V_H, V_C and `contact_force(pair, geometry)`, the contact's spring force
+/// on i), with the shares of particles i and j: a stresslet is its particle's, a pair virial
+/// (of a contact, or the normal-only virial of σ̃) is shared equally. Units F₀a; times 6π/V
+/// they are η₀γ̇. The one loop behind the stress and its per-particle parts.
+template <int D, LubricationModel M, class ContactForceOf, class F>
+void for_each_stress_term(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box, std::span<const Vec3> positions,
+                          std::span<const double> radii, std::span<const Pair> pairs, const Eigen::VectorXd& v_hydro,
+                          const Eigen::VectorXd& v_contact, ContactForceOf&& contact_force, F&& f) {
     const Mat3 E = shear_rate_of_strain();
     const Mat3 zero = Mat3::Zero();
-    StressComponents s;
     auto sym = [](const Vec3& a, const Vec3& b) -> Mat3 { return 0.5 * (a * b.transpose() + b * a.transpose()); };
+    auto shared = [&](StressPart part, const Pair& p, const Mat3& virial) { f(part, p, 0.5 * virial, 0.5 * virial); };
     for_each_lubricated_pair(lub, box, positions, radii, pairs,
                              [&](std::size_t k, const PairGeometry& g, const PairLubrication<M>& op) {
         const Pair& p = pairs[k];
@@ -79,24 +92,38 @@ StressComponents compute_stress(const Lubrication<M>& lub, const LeesEdwardsBox<
                 m.dU[a] = mh.dU[a] + mc.dU[a];
                 m.dOmega[a] = mh.dOmega[a] + mc.dOmega[a];
             }
-            const Vec3 f = op.force(0, m, E).template head<3>() + contact_force(p, g).total();
-            const Vec3 fn = f.dot(g.n) * g.n;
-            s.contact_normal += sym(g.r, fn);
-            s.contact_tangential += sym(g.r, f - fn);
+            const Vec3 force = op.force(0, m, E).template head<3>() + contact_force(p, g).total();
+            const Vec3 fn = force.dot(g.n) * g.n;
+            shared(StressPart::contact_normal, p, sym(g.r, fn));
+            shared(StressPart::contact_tangential, p, sym(g.r, force - fn));
         } else {
-            s.hydro_lubrication += op.stresslet(0, mh, E, Trace::keep) + op.stresslet(1, mh, E, Trace::keep);
-            s.contact_lubrication += op.stresslet(0, mc, zero, Trace::keep) + op.stresslet(1, mc, zero, Trace::keep);
+            f(StressPart::hydro_lubrication, p, op.stresslet(0, mh, E, Trace::keep), op.stresslet(1, mh, E, Trace::keep));
+            f(StressPart::contact_lubrication, p, op.stresslet(0, mc, zero, Trace::keep),
+              op.stresslet(1, mc, zero, Trace::keep));
             const Vec3 fh = op.force(0, mh, E).template head<3>(), fc = op.force(0, mc, zero).template head<3>();
-            s.reduced_hydro += fh.dot(g.n) * g.distance * g.n * g.n.transpose();
-            s.reduced_contact_lubrication += fc.dot(g.n) * g.distance * g.n * g.n.transpose();
+            shared(StressPart::reduced_hydro, p, fh.dot(g.n) * g.distance * g.n * g.n.transpose());
+            shared(StressPart::reduced_contact_lubrication, p, fc.dot(g.n) * g.distance * g.n * g.n.transpose());
         }
     });
+}
+
+/// \brief The stress of a state: positions, pairs, V_H, V_C and a callable giving the
+/// contact (spring) force on i for a touching pair, `contact_force(pair, geometry)`.
+template <int D, LubricationModel M, class ContactForceOf>
+StressComponents compute_stress(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box,
+                                std::span<const Vec3> positions, std::span<const double> radii,
+                                std::span<const Pair> pairs, const Eigen::VectorXd& v_hydro,
+                                const Eigen::VectorXd& v_contact, ContactForceOf&& contact_force) {
+    StressComponents s;
+    Mat3* parts[] = {&s.hydro_lubrication, &s.contact_lubrication, &s.contact_normal,
+                     &s.contact_tangential, &s.reduced_hydro, &s.reduced_contact_lubrication};
+    for_each_stress_term(lub, box, positions, radii, pairs, v_hydro, v_contact, contact_force,
+                         [&](StressPart part, const Pair&, const Mat3& si, const Mat3& sj) {
+                             *parts[static_cast<int>(part)] += si + sj;
+                         });
     const double scale = 6.0 * std::numbers::pi / box.volume();
-    for (Mat3* part : {&s.hydro_lubrication, &s.contact_lubrication, &s.contact_normal, &s.contact_tangential,
-                       &s.reduced_hydro, &s.reduced_contact_lubrication}) {
-        *part *= scale;
-    }
-    s.solvent = 2.0 * E;
+    for (Mat3* part : parts) *part *= scale;
+    s.solvent = 2.0 * shear_rate_of_strain();
     return s;
 }
 
@@ -105,6 +132,34 @@ StressComponents compute_stress(const Lubrication<M>& lub, const LeesEdwardsBox<
 template <class Sim>
 auto contact_forces_of(const Sim& sim) {
     return [&sim](const Pair& p, const PairGeometry& g) { return sim.spring_force(p, g); };
+}
+
+/// \brief Each particle's part of the particle stress, split as σ_H and σ_C are: `hydro`, the
+/// stresslets of its lubricated pairs for E∞ and V_H; `contact`, those for V_C and half the
+/// virial of each of its contacts (spring and dashpot). Units η₀γ̇ a³: summed over the
+/// particles and divided by the volume they give σ_H − 2η₀E∞ and σ_C.
+struct ParticleStresses {
+    std::vector<Mat3> hydro, contact;
+};
+
+/// \brief The per-particle parts of the stress of a simulation's current state.
+template <class Sim>
+ParticleStresses particle_stresses_of(const Sim& sim) {
+    const std::size_t n = sim.positions().size();
+    ParticleStresses out{std::vector<Mat3>(n, Mat3::Zero()), std::vector<Mat3>(n, Mat3::Zero())};
+    for_each_stress_term(sim.lubrication(), sim.box(), sim.positions(), sim.radii(), sim.pairs(), sim.velocity_hydro(),
+                         sim.velocity_contact(), contact_forces_of(sim),
+                         [&](StressPart part, const Pair& p, const Mat3& si, const Mat3& sj) {
+                             if (part == StressPart::reduced_hydro || part == StressPart::reduced_contact_lubrication) return;
+                             auto& to = part == StressPart::hydro_lubrication ? out.hydro : out.contact;
+                             to[p.i] += si;
+                             to[p.j] += sj;
+                         });
+    const double scale = 6.0 * std::numbers::pi;
+    for (auto* parts : {&out.hydro, &out.contact}) {
+        for (Mat3& m : *parts) m *= scale;
+    }
+    return out;
 }
 
 /// \brief The stress of a simulation's current state.
