@@ -77,6 +77,15 @@ if(TARGET lubdyn-shear)
 endif()
 
 if(TARGET lubdyn-shear)
+  # Trajectories against python3-gsd's reader (scripts/install-deps installs it), and the movie script.
+  add_executable(trajectory_probe drivers/trajectory_probe.cpp)
+  target_link_libraries(trajectory_probe PRIVATE lubdyn::lubdyn lubdyn::io lubdyn::cholmod lubdyn_warnings)
+  add_test(NAME trajectory
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_trajectory.py $<TARGET_FILE:trajectory_probe>
+                   $<TARGET_FILE:lubdyn-shear> ${PROJECT_SOURCE_DIR}/scripts/movie ${CMAKE_CURRENT_BINARY_DIR}/trajectory)
+endif()
+
+if(TARGET lubdyn-shear)
   add_test(NAME step_error_tool
            COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_step_error.py $<TARGET_FILE:lubdyn-shear>
                    ${PROJECT_BINARY_DIR}/examples/precision/lubdyn-step-error ${CMAKE_CURRENT_BINARY_DIR}/step_error)

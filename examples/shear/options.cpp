@@ -59,6 +59,10 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     app.add_option("--tolerance", p.tolerance, "relative residual of the PCG solves of --solver reuse, in (0, 1e-3]");
     app.add_option("--skin", p.skin, "neighbour-list skin, units a");
     app.add_flag("--pair-snapshots", p.pair_snapshots, "write per-pair normal forces and N1 contributions at each output");
+    app.add_option("--dump", p.dump,
+                   "write a GSD trajectory (trajectory.gsd: OVITO, freud, gsd.hoomd) every DUMP strain, a multiple of "
+                   "--every; 0: none")
+        ->default_str("0");
     app.add_flag("--quiet", p.quiet, "no progress line");
     try {
         app.parse(argc, argv);

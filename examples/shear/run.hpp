@@ -8,6 +8,7 @@
 #include <lubdyn/init/random_bidisperse.hpp>
 #include <lubdyn/io/config_file.hpp>
 #include <lubdyn/io/force_network_svg.hpp>
+#include <lubdyn/io/gsd_trajectory.hpp>
 #include <lubdyn/stress/pair_views.hpp>
 #include <lubdyn/simulation/simulation.hpp>
 #include <lubdyn/solver/cholmod_solver.hpp>
@@ -18,6 +19,7 @@
 #include <chrono>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 namespace shear {
@@ -103,12 +105,15 @@ void restore_contacts(Sim& sim, const std::vector<lubdyn::io::ContactRecord>& co
     }
 }
 
+// The checkpoint of a run: the simulation's state and clock, the run's parameters, and its
+// running averages (so that a resumed run's summary and angular distributions are whole).
 template <class Sim>
-lubdyn::io::CheckpointRecord checkpoint_of(const Sim& sim, const std::vector<lubdyn::io::ParameterRecord>& parameters) {
+lubdyn::io::CheckpointRecord checkpoint_of(const Sim& sim, const std::vector<lubdyn::io::ParameterRecord>& parameters,
+                                           const lubdyn::SteadyAverager& averages, const lubdyn::AngularDistribution& angular) {
     const lubdyn::RunClock k = sim.clock();
     lubdyn::io::CheckpointRecord c{lubdyn::io::to_record(sim.configuration()), {},
                                    lubdyn::io::ClockRecord{k.time, k.steps, k.last_dt, k.solved_dt, sim.box().offset()},
-                                   parameters};
+                                   parameters, {{"averages", averages.state()}, {"angular", angular.state()}}};
     if constexpr (Sim::ContactLawType::tracks_history && StretchState<typename Sim::ContactState>) {
         for (const auto& e : sim.contact_history().entries()) c.contacts.push_back({e.pair.i, e.pair.j, e.state.xi});
     }
@@ -244,6 +249,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     param("every", json_number(p.every), "strain");
     param("steady_from", json_number(steady_from), "strain");
     param("sample", json_number(sample_interval(p)), "strain");
+    param("dump", json_number(p.dump), "strain");
     param("seed", std::to_string(p.seed), "-");
     param("config", json_string(p.config), "-");
     param("checkpoint", json_string(p.checkpoint), "-");
@@ -271,10 +277,10 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
 }
 
 template <class Sim>
-int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) {
+int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law, const lubdyn::io::CheckpointRecord& resumed) {
     const auto wall_start = std::chrono::steady_clock::now();
     const double start = sim.strain(), target = start + p.strain;
-    const double steady_from = start + (p.steady_from >= 0.0 ? p.steady_from : 0.5 * p.strain);
+    double steady_from = start + (p.steady_from >= 0.0 ? p.steady_from : 0.5 * p.strain);
     const double tolerance = 1e-12 * std::max(1.0, std::abs(target));
     const std::size_t n = sim.configuration().particles.size();
     const double phi = sim.configuration().packing_fraction();
@@ -308,10 +314,28 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
     };
     check_overlap();
 
+    // With --append the averages go on from the checkpoint's when its window is this run's: it
+    // starts where this one does, or both start at or before the resumed strain.
+    const auto* stored = p.append ? resumed.find_series("averages") : nullptr;
+    const auto* stored_angular = p.append ? resumed.find_series("angular") : nullptr;
+    bool continued = false;
+    if (stored && stored_angular && stored->values.size() >= 2 && stored->values[1] == p.every) {
+        const double from = stored->values[0];
+        continued = std::abs(from - steady_from) <= tolerance || (from <= start + tolerance && steady_from <= start + tolerance);
+        if (continued) steady_from = from;
+        else {
+            std::fprintf(stderr, "lubdyn-shear: note: the checkpoint's averages (window from strain %g) are not continued: "
+                         "this run's window starts at %g\n", from, steady_from);
+        }
+    }
     lubdyn::SteadyAverager avg(now.size() - 2, steady_from, p.every);
     const double sample = sample_interval(p);
     double sampled_at = sim.strain();  // the strain of `now`
     lubdyn::AngularDistribution angular;
+    if (continued) {
+        avg.restore(stored->values);
+        angular.restore(stored_angular->values);
+    }
     auto in_window = [&] { return sim.strain() >= steady_from - tolerance; };
     std::vector<lubdyn::PairNormalForce> pairs_now;
     if (in_window() || p.pair_snapshots) pairs_now = lubdyn::pair_normal_forces_of(sim);
@@ -323,6 +347,18 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
         write_pairs(p.out / name, pairs_now);
     };
     if (start_row) snapshot_pairs();
+    // The trajectory's frames lie on the output rows k × every that are multiples of --dump.
+    std::optional<lubdyn::io::GsdTrajectory> trajectory;
+    if (p.dump > 0.0) {
+        const auto file = out("trajectory.gsd");
+        trajectory = p.append && std::filesystem::exists(file) ? lubdyn::io::GsdTrajectory::resume(file, start)
+                                                               : lubdyn::io::GsdTrajectory(file);
+    }
+    auto dump_frame = [&] {
+        const double k = sim.strain() / p.dump;
+        if (trajectory && std::abs(k - std::round(k)) * p.dump <= tolerance) trajectory->write(sim);
+    };
+    if (start_row) dump_frame();
     Progress progress(target, p.quiet);
     std::string status = "completed";
     int code = 0;
@@ -362,8 +398,9 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
             if (in_window() || p.pair_snapshots) pairs_now = lubdyn::pair_normal_forces_of(sim);
             write_row(csv, sim.strain(), sim.time(), now);
             snapshot_pairs();
+            dump_frame();
             // A run killed outright loses at most one output interval.
-            lubdyn::io::write_checkpoint(out("checkpoint.lubdyn"), checkpoint_of(sim, parameters));
+            lubdyn::io::write_checkpoint(out("checkpoint.lubdyn"), checkpoint_of(sim, parameters, avg, angular));
         }
     } catch (const lubdyn::NumericalError& e) {
         status = std::string("failed: ") + e.what();
@@ -385,8 +422,17 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
             if (code == 0) code = 3;
         }
     };
+    // A run stopped between samples counts the last sample up to where it stopped.
+    if (sim.strain() - sampled_at > tolerance) {
+        const double weight = sim.strain() - sampled_at;
+        if (sampled_at >= steady_from - tolerance) angular.add(pairs_now, now[eta_r_column], weight);
+        avg.add(sampled_at, weight, std::span<const double>(now).subspan(2));
+        sampled_at = sim.strain();
+    }
     if (code != 3) {  // after a write error the checkpoint of the last output stays as it is
-        attempt("checkpoint.lubdyn", [&] { lubdyn::io::write_checkpoint(out("checkpoint.lubdyn"), checkpoint_of(sim, parameters)); });
+        attempt("checkpoint.lubdyn", [&] {
+            lubdyn::io::write_checkpoint(out("checkpoint.lubdyn"), checkpoint_of(sim, parameters, avg, angular));
+        });
     }
     attempt("final.conf", [&] { lubdyn::io::write_config(out("final.conf"), lubdyn::io::to_record(sim.configuration())); });
     attempt("angular.csv", [&] { write_angular(out("angular.csv"), angular); });
@@ -400,8 +446,9 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law) 
         lubdyn::io::write_file(out("summary.json"), summary_json(sim, p, kt, contact_law, status, wall, steady_from, avg, n, phi,
                                                            sim.steps() - steps_before));
     });
-    std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, angular.csv, final.conf, checkpoint.lubdyn)\n",
-                status.c_str(), sim.steps() - steps_before, wall, p.out.string().c_str());
+    std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, angular.csv, final.conf, "
+                "checkpoint.lubdyn%s)\n",
+                status.c_str(), sim.steps() - steps_before, wall, p.out.string().c_str(), trajectory ? ", trajectory.gsd" : "");
     return code;
 }
 
@@ -411,6 +458,11 @@ int run(const Params& p) {
     require_non_negative("mu", p.mu);
     require_in_range("every", p.every, 0.0, 1e6);
     if (p.sample >= 0.0) require_parameter(p.sample <= p.every, "sample", p.sample, "in [0, every] (0: each step)");
+    require_non_negative("dump", p.dump);
+    if (p.dump > 0.0) {
+        require_parameter(std::abs(p.dump / p.every - std::round(p.dump / p.every)) < 1e-9 && p.dump >= p.every, "dump", p.dump,
+                          "0 or a multiple of --every (" + json_number(p.every) + ")");
+    }
     require_positive("strain", p.strain);
     require_parameter(p.threads >= 1, "threads", p.threads, ">= 1");
     const double kt = p.kt < 0.0 ? 0.5 * p.kn : p.kt;
@@ -427,7 +479,7 @@ int run(const Params& p) {
         auto continue_run = [&](auto& sim) {
             if (const auto& c = start.clock) sim.restore_clock({c->time, c->steps, c->last_dt, c->solved_dt});
             restore_contacts(sim, start.contacts);
-            return drive(sim, p, kt, name);
+            return drive(sim, p, kt, name, start);
         };
         if (p.solver == "direct") {
             Simulation sim(std::move(config), lub, contact, scheme, control, CholmodSolver({.threads = p.threads}),

@@ -38,6 +38,7 @@ struct Params {
     bool force = false;   // resume a checkpoint with different physics parameters
     bool append = false;  // continue the rows of out/rheology.csv (with --checkpoint)
     bool pair_snapshots = false;
+    double dump = 0.0;  // strain between frames of trajectory.gsd; 0: none
     bool quiet = false;
 };
 

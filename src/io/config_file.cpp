@@ -174,7 +174,8 @@ ConfigRecord parse_config(std::istream& in, const std::string& source) {
 CheckpointRecord parse_checkpoint(std::istream& in, const std::string& source) {
     Reader reader(in, source);
     CheckpointRecord checkpoint;
-    if (expect_header(reader, "lubdyn-checkpoint", 2) == 2) {
+    const int version = expect_header(reader, "lubdyn-checkpoint", 3);
+    if (version >= 2) {
         ClockRecord clock;
         clock.time = reader.number(reader.expect("time", 1)[1], "time");
         clock.steps = count_of(reader, reader.expect("steps", 1)[1], "step count", 9007199254740992.0);
@@ -214,7 +215,33 @@ CheckpointRecord parse_checkpoint(std::istream& in, const std::string& source) {
         for (int k = 0; k < 3; ++k) contact.xi[k] = reader.number(words[2 + k], "tangential stretch");
         checkpoint.contacts.push_back(contact);
     }
-    expect_end(reader, "contact");
+    if (version < 3) {
+        expect_end(reader, "contact");
+        return checkpoint;
+    }
+    const std::size_t n_series = count_of(reader, reader.expect("series", 1)[1], "series count");
+    for (std::size_t s = 0; s < n_series; ++s) {
+        if (!reader.next(words)) reader.fail("unexpected end of file after " + std::to_string(s) + " series");
+        if (words.size() != 2) reader.fail("a series line needs 'name count'");
+        for (const auto& q : checkpoint.series) {
+            if (q.name == words[0]) reader.fail("series '" + words[0] + "' given twice");
+        }
+        SeriesRecord series{words[0], {}};
+        const std::size_t count = count_of(reader, words[1], "series length");
+        if (count == 0) {  // no line of numbers follows
+            checkpoint.series.push_back(std::move(series));
+            continue;
+        }
+        if (!reader.next(words)) reader.fail("series '" + series.name + "': its numbers are missing");
+        if (words.size() != count) {
+            reader.fail("series '" + series.name + "': " + std::to_string(words.size()) + " numbers where " +
+                        std::to_string(count) + " were declared");
+        }
+        series.values.reserve(count);
+        for (const auto& w : words) series.values.push_back(reader.number(w, "series value"));
+        checkpoint.series.push_back(std::move(series));
+    }
+    expect_end(reader, "series");
     return checkpoint;
 }
 
@@ -231,7 +258,7 @@ void write_config(std::ostream& out, const ConfigRecord& record) {
 void write_checkpoint(std::ostream& out, const CheckpointRecord& checkpoint) {
     out << "# lubdyn checkpoint: the run's clock (time 1/gammadot) and parameters, the configuration and the\n"
         << "# contact states (tangential stretch xi, units a)\n"
-        << "lubdyn-checkpoint 2\n";
+        << "lubdyn-checkpoint 3\n";
     out.precision(std::numeric_limits<double>::max_digits10);
     const ClockRecord clock = checkpoint.clock.value_or(ClockRecord{});
     out << "time " << clock.time << "\nsteps " << clock.steps << "\nlast_dt " << clock.last_dt << "\nsolved_dt "
@@ -248,6 +275,16 @@ void write_checkpoint(std::ostream& out, const CheckpointRecord& checkpoint) {
     out << "contacts " << checkpoint.contacts.size() << '\n';
     for (const auto& c : checkpoint.contacts) {
         out << c.i << ' ' << c.j << ' ' << c.xi.x() << ' ' << c.xi.y() << ' ' << c.xi.z() << '\n';
+    }
+    out << "series " << checkpoint.series.size() << '\n';
+    for (const auto& q : checkpoint.series) {
+        if (q.name.empty() || q.name.find_first_of(" \t\r\n#") != std::string::npos) {
+            throw ConfigFileError("checkpoint series '" + q.name + "': its name must be a single word");
+        }
+        out << q.name << ' ' << q.values.size() << '\n';
+        if (q.values.empty()) continue;
+        for (std::size_t k = 0; k < q.values.size(); ++k) out << (k ? " " : "") << q.values[k];
+        out << '\n';
     }
 }
 

@@ -47,8 +47,9 @@ def exact_restart(shear, work):
     for integrator in ("euler", "pc", "implicit"):
         knobs = ["--integrator", integrator, "--solver", "direct"]
         whole, first, second = (os.path.join(work, f"{integrator}_{k}") for k in ("whole", "first", "second"))
-        for args in (SCENE + EVERY + knobs + ["--strain", "0.1", "--out", whole],
-                     SCENE + EVERY + knobs + ["--strain", "0.05", "--out", first],
+        window = ["--steady-from", "0.03"]  # the averaging window 0.03-0.1 of the whole run
+        for args in (SCENE + EVERY + knobs + window + ["--strain", "0.1", "--out", whole],
+                     SCENE + EVERY + knobs + window + ["--strain", "0.05", "--out", first],
                      ["--checkpoint", os.path.join(first, "checkpoint.lubdyn"), "--strain", "0.05", "--every", "0.025",
                       "--quiet", "--out", second] + knobs):
             r = run(shear, args)
@@ -61,16 +62,24 @@ def exact_restart(shear, work):
             for x, y in zip(a[3:], c[1:]):
                 if x != y:
                     fail(f"{integrator}: resumed rows differ from the uninterrupted run:\n  {x[:120]}\n  {y[:120]}")
-        # Continued in its own folder (--append), the run's rheology.csv is the uninterrupted one's.
+        # Continued in its own folder (--append; its window already open, so --steady-from 0),
+        # the run's rheology.csv, summary means and angular distributions are the uninterrupted
+        # run's: the checkpoint keeps the running averages.
         inplace = os.path.join(work, f"{integrator}_inplace")
         shutil.copytree(first, inplace)
         r = run(shear, ["--checkpoint", os.path.join(inplace, "checkpoint.lubdyn"), "--append", "--strain", "0.05",
-                        "--every", "0.025", "--quiet", "--out", inplace] + knobs)
+                        "--steady-from", "0", "--every", "0.025", "--quiet", "--out", inplace] + knobs)
         if r.returncode != 0 or rows(inplace) != a:
             fail(f"{integrator}: --append did not give the uninterrupted rheology.csv ({r.returncode} {r.stderr}):\n"
                  + "\n".join(rows(inplace)))
+        summaries = [json.load(open(os.path.join(d, "summary.json"))) for d in (whole, inplace)]
+        if summaries[0]["means"] != summaries[1]["means"] or summaries[0]["steady_state"] != summaries[1]["steady_state"]:
+            fail(f"{integrator}: the resumed run's summary.json means differ from the uninterrupted run's")
+        with open(os.path.join(whole, "angular.csv")) as x, open(os.path.join(inplace, "angular.csv")) as y:
+            if x.read() != y.read():
+                fail(f"{integrator}: the resumed run's angular.csv differs from the uninterrupted run's")
         print(f"check_restart: {integrator}, direct: the resumed run writes the same rows, byte for byte "
-              "(also continued in place with --append)")
+              "(also continued in place with --append, with the same summary means and angular.csv)")
     # The default solver refactorizes when its PCG time exceeds a factorization's, so even two
     # uninterrupted runs part at the tolerance's level; the resumed start is the stopped run's
     # last state (to the PCG tolerance).

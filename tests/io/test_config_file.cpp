@@ -94,7 +94,7 @@ TEST_CASE("checkpoint: round trip with contact states and malformed contacts", "
     CHECK_THROWS_WITH(parse_ck("lubdyn-config 1\n"), Contains("lubdyn-checkpoint"));
 }
 
-TEST_CASE("checkpoint: format 2 keeps the run's clock and parameters; format 1 is still read", "[io]") {
+TEST_CASE("checkpoint: the run's clock and parameters read back; formats 1 and 2 are still read", "[io]") {
     io::CheckpointRecord c{io::to_record(init::random_bidisperse<3>({.n = 30, .phi = 0.4, .seed = 4})), {}};
     c.clock = io::ClockRecord{.time = 1.0 / 3.0, .steps = 12345, .last_dt = 2.0 / 7.0 * 1e-4, .solved_dt = 1e-4 / 3.0,
                               .offset = 0.1 + 0.2};
@@ -124,13 +124,44 @@ TEST_CASE("checkpoint: format 2 keeps the run's clock and parameters; format 1 i
     CHECK_THROWS_WITH(parse_ck(clock + "parameters 1\nmu\n" + body), Contains("name value"));
     CHECK_THROWS_WITH(parse_ck("lubdyn-checkpoint 2\ntime -1\nsteps 1\nlast_dt 0\nsolved_dt 0\noffset 0\nparameters 0\n" + body),
                       Contains(">= 0"));
-    CHECK_THROWS_WITH(parse_ck("lubdyn-checkpoint 3\n"), Contains("version '3'") && Contains("1 to 2"));
+    CHECK_THROWS_WITH(parse_ck("lubdyn-checkpoint 4\n"), Contains("version '4'") && Contains("1 to 3"));
     CHECK_THROWS_WITH(parse_ck(clock + "parameters 0\n" + body.substr(0, body.size() - 11) + "contacts 2\n0 1 0 0 0\n0 1 0 0 0\n"),
                       Contains("without repeats"));
     io::CheckpointRecord spaced = c;
     spaced.parameters = {{"config", "my file.conf"}};
     std::stringstream sink;
     CHECK_THROWS_WITH(io::write_checkpoint(sink, spaced), Contains("single words"));
+}
+
+TEST_CASE("checkpoint: format 3 keeps a driver's named series bit for bit, empty ones too", "[io]") {
+    io::CheckpointRecord c{io::to_record(init::random_bidisperse<3>({.n = 20, .phi = 0.3, .seed = 5})), {}};
+    c.clock = io::ClockRecord{};
+    c.series = {{"averages", {1.0 / 3.0, -2.5e-300, 7.0, 0.1 + 0.2}}, {"nothing", {}}, {"angular", {4.0}}};
+    std::stringstream text;
+    io::write_checkpoint(text, c);
+    const auto back = io::parse_checkpoint(text, "test.ckpt");
+    REQUIRE(back.series.size() == 3);
+    CHECK(back.series[0].name == "averages");
+    CHECK(back.series[0].values == c.series[0].values);
+    CHECK(back.series[1].values.empty());
+    REQUIRE(back.find_series("angular"));
+    CHECK(back.find_series("angular")->values == std::vector<double>{4.0});
+    CHECK(back.find_series("absent") == nullptr);
+    auto parse_ck = [](const std::string& s) {
+        std::istringstream in(s);
+        return io::parse_checkpoint(in, "test.ckpt");
+    };
+    const std::string head = "lubdyn-checkpoint 3\ntime 1\nsteps 10\nlast_dt 1e-4\nsolved_dt 1e-4\noffset 0\nparameters 0\n"
+                             "box 10 10 10\nstrain 0\nparticles 2\n1 1 1 1\n4 4 4 1\ncontacts 0\n";
+    CHECK(parse_ck(head + "series 0\n").series.empty());
+    CHECK_THROWS_WITH(parse_ck(head + "series 1\na 3\n1 2\n"), Contains("2 numbers where 3 were declared"));
+    CHECK_THROWS_WITH(parse_ck(head + "series 2\na 1\n1\na 1\n2\n"), Contains("twice"));
+    CHECK_THROWS_WITH(parse_ck(head + "series 1\na 1\nnan\n"), Contains("not a finite number"));
+    CHECK_THROWS_WITH(parse_ck(head), Contains("series"));
+    io::CheckpointRecord bad = c;
+    bad.series = {{"two words", {1.0}}};
+    std::stringstream sink;
+    CHECK_THROWS_WITH(io::write_checkpoint(sink, bad), Contains("single word"));
 }
 
 TEST_CASE("config files from elsewhere: line endings, a last line without newline, lying counts", "[io]") {

@@ -83,9 +83,15 @@ struct ParameterRecord {
     friend bool operator==(const ParameterRecord&, const ParameterRecord&) = default;
 };
 
-/// \brief Everything an exact restart needs. Format `lubdyn-checkpoint 2`:
+/// \brief Numbers a driver keeps with its run, by name (the state of its running averages).
+struct SeriesRecord {
+    std::string name;
+    std::vector<double> values;
+};
+
+/// \brief Everything an exact restart needs. Format `lubdyn-checkpoint 3`:
 ///
-///     lubdyn-checkpoint 2
+///     lubdyn-checkpoint 3
 ///     time t
 ///     steps n
 ///     last_dt dt
@@ -94,13 +100,23 @@ struct ParameterRecord {
 ///     parameters K          then K lines `name value` (no spaces in either)
 ///     box, strain, particles as in the configuration format
 ///     contacts M            then M lines `i j xi_x xi_y xi_z`, sorted by (i, j)
+///     series S              then S times a line `name count` and (count > 0) a line of `count` numbers
 ///
-/// Version 1 (no clock, no parameters) is still read; `clock` is then empty.
+/// Versions 1 (no clock, no parameters, no series) and 2 (no series) are still read.
 struct CheckpointRecord {
     ConfigRecord config;
     std::vector<ContactRecord> contacts;
     std::optional<ClockRecord> clock = {};
     std::vector<ParameterRecord> parameters = {};
+    std::vector<SeriesRecord> series = {};
+
+    /// \brief The series of that name, or nullptr.
+    const SeriesRecord* find_series(const std::string& name) const {
+        for (const auto& s : series) {
+            if (s.name == name) return &s;
+        }
+        return nullptr;
+    }
 };
 
 /// \brief Parses a checkpoint; `source` names it in error messages.

@@ -101,6 +101,39 @@ public:
 
     /// \brief Strain (time) covered by the window so far.
     double covered() const { return weight_; }
+    /// \brief Where the window starts and the width of its batches (strain).
+    double start() const { return start_; }
+    double batch_width() const { return width_; }
+
+    /// \brief Everything the averages hold, as numbers (for a checkpoint): start, width,
+    /// quantities, batches so far, the weights, the sums, the open batch and the batch means.
+    std::vector<double> state() const {
+        std::vector<double> s = {start_, width_, static_cast<double>(sum_.size()), static_cast<double>(batches_[0].size()),
+                                 weight_, batch_weight_};
+        s.insert(s.end(), sum_.begin(), sum_.end());
+        s.insert(s.end(), batch_.begin(), batch_.end());
+        for (const auto& b : batches_) s.insert(s.end(), b.begin(), b.end());
+        return s;
+    }
+
+    /// \brief Continues from a `state()` of averages over the same quantities, window and batches.
+    /// \throws InvalidParameter if it is not one.
+    void restore(std::span<const double> s) {
+        const std::size_t q = sum_.size();
+        const bool header = s.size() >= 6 && s[0] == start_ && s[1] == width_ && s[2] == static_cast<double>(q) && s[3] >= 0.0;
+        const auto batches = header ? static_cast<std::size_t>(s[3]) : 0;
+        require_parameter(header && s.size() == 6 + 2 * q + q * batches, "averager state", s.size(),
+                          "the state of averages over " + std::to_string(q) + " quantities from the same window start and batch width");
+        weight_ = s[4];
+        batch_weight_ = s[5];
+        auto at = s.begin() + 6;
+        for (std::size_t k = 0; k < q; ++k) sum_[k] = *at++;
+        for (std::size_t k = 0; k < q; ++k) batch_[k] = *at++;
+        for (auto& b : batches_) {
+            b.assign(at, at + static_cast<std::ptrdiff_t>(batches));
+            at += static_cast<std::ptrdiff_t>(batches);
+        }
+    }
 
     /// \brief Mean over the whole window; error by blocking over the complete batches.
     MeanWithError result(std::size_t q) const {

@@ -5,7 +5,10 @@
 
 #include <lubdyn/stress/stress.hpp>
 
+#include <algorithm>
 #include <numbers>
+#include <span>
+#include <string>
 #include <vector>
 
 namespace lubdyn {
@@ -87,6 +90,28 @@ public:
     /// \brief Ñ₁(θ)/σ of bin b.
     double n1_over_sigma(int b) const { return sigma_ != 0.0 ? n1_[b] / sigma_ : 0.0; }
     double weight() const { return weight_; }
+
+    /// \brief Everything the distributions hold, as numbers (for a checkpoint).
+    std::vector<double> state() const {
+        std::vector<double> s = {static_cast<double>(bins()), sigma_, weight_};
+        for (const auto* v : {&force_, &count_, &n1_}) s.insert(s.end(), v->begin(), v->end());
+        return s;
+    }
+
+    /// \brief Continues from a `state()` with the same number of bins.
+    /// \throws InvalidParameter if it is not one.
+    void restore(std::span<const double> s) {
+        const auto b = force_.size();
+        require_parameter(s.size() == 3 + 3 * b && s[0] == static_cast<double>(b), "angular distribution state", s.size(),
+                          "the state of a distribution over " + std::to_string(b) + " bins");
+        sigma_ = s[1];
+        weight_ = s[2];
+        auto at = s.begin() + 3;
+        for (auto* v : {&force_, &count_, &n1_}) {
+            std::copy(at, at + static_cast<std::ptrdiff_t>(b), v->begin());
+            at += static_cast<std::ptrdiff_t>(b);
+        }
+    }
 
 private:
     std::vector<double> force_, count_, n1_;
