@@ -78,7 +78,7 @@ TEST_CASE("contacts: frictionless law has no state and no tangential force", "[c
 }
 
 TEMPLATE_TEST_CASE("contacts: Coulomb bound holds after every step and history lives and dies with the contact",
-                   "[contact]", Euler, LinearlyImplicitEuler) {
+                   "[contact]", Euler, PredictorCorrector, LinearlyImplicitEuler) {
     auto c = init::random_bidisperse<3>({.n = 70, .phi = 0.57, .seed = 5});
     const Coulomb law{.kn = 1e4, .kt = 5e3, .mu = 0.3};
     Simulation sim(c, Lubrication<SqueezeTangential>{}, law, TestType{}, MaxDisplacement{.d_max = 1e-3});
@@ -118,7 +118,7 @@ TEMPLATE_TEST_CASE("contacts: Coulomb bound holds after every step and history l
 }
 
 TEMPLATE_TEST_CASE("contacts: frictionless and Coulomb with mu = 0 follow the same trajectory", "[contact]", Euler,
-                   LinearlyImplicitEuler) {
+                   PredictorCorrector, LinearlyImplicitEuler) {
     auto c = init::random_bidisperse<3>({.n = 60, .phi = 0.56, .seed = 6});
     Simulation a(c, Lubrication<SqueezeTangential>{}, Frictionless{.kn = 1e4}, TestType{}, MaxDisplacement{});
     Simulation b(c, Lubrication<SqueezeTangential>{}, Coulomb{.kn = 1e4, .kt = 5e3, .mu = 0.0}, TestType{},

@@ -26,7 +26,7 @@ auto sheared(std::uint64_t seed, Law law, int steps = 150, Scheme scheme = {}) {
 }  // namespace
 
 TEMPLATE_TEST_CASE("stress: components sum to the stress computed from the undivided velocity", "[stress]", Euler,
-                   LinearlyImplicitEuler) {
+                   PredictorCorrector, LinearlyImplicitEuler) {
     const auto sim = sheared(1, Coulomb{.kn = 1e4, .kt = 5e3, .mu = 0.5}, 150, TestType{});
     const StressComponents split = stress_of(sim);
     // The same state with V = V_H + V_C put in one piece: no split at all (the spring force is
