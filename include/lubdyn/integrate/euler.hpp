@@ -4,25 +4,19 @@
 
 #include <lubdyn/integrate/scheme.hpp>
 
-#include <algorithm>
-
 namespace lubdyn {
 
 /// \brief One velocity solve per step with explicit springs: move by the state's velocities for
 /// the step the control gives; first order. Stable for the springs' fastest relaxation only
 /// while Δt < 2τ_t (MODEL.md section 6).
-struct Euler {
+struct Euler : ExplicitSprings {
     static constexpr int order = 1;
-    static constexpr bool implicit_springs = false;
-
-    template <StepControl Control>
-    static double first_tau(const Control&) { return 0.0; }
 
     template <class System, StepControl Control>
     StepOutcome<System> step(System& sys, const Control& control, const typename System::State& start,
                              const typename System::Solution& at_start, double max_dt) const {
         const auto motion = sys.motion(start, at_start);
-        const double dt = std::min(control.time_step(motion.max_speed), max_dt);
+        const double dt = step_length(control, motion, max_dt);
         StepOutcome<System> out{start, {}, dt};
         sys.advance(out.state, motion, dt, start.contacts);
         out.solution = sys.solve(out.state, 0.0);

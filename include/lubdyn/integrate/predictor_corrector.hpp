@@ -5,25 +5,19 @@
 #include <lubdyn/core/types.hpp>
 #include <lubdyn/integrate/scheme.hpp>
 
-#include <algorithm>
-
 namespace lubdyn {
 
 /// \brief Two velocity solves per step with explicit springs: predict half a step with the
 /// velocities at the start, solve there, take the whole step from the start with the mid-point
 /// velocities; second order.
-struct PredictorCorrector {
+struct PredictorCorrector : ExplicitSprings {
     static constexpr int order = 2;
-    static constexpr bool implicit_springs = false;
-
-    template <StepControl Control>
-    static double first_tau(const Control&) { return 0.0; }
 
     template <class System, StepControl Control>
     StepOutcome<System> step(System& sys, const Control& control, const typename System::State& start,
                              const typename System::Solution& at_start, double max_dt) const {
         const auto motion = sys.motion(start, at_start);
-        const double dt = std::min(control.time_step(motion.max_speed), max_dt);
+        const double dt = step_length(control, motion, max_dt);
         StepOutcome<System> out{start, {}, dt};
         sys.advance(out.state, motion, 0.5 * dt, start.contacts);
         auto mid = sys.motion(out.state, sys.solve(out.state, 0.0));

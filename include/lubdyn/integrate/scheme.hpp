@@ -5,6 +5,7 @@
 
 #include <lubdyn/integrate/step_control.hpp>
 
+#include <algorithm>
 #include <concepts>
 #include <limits>
 
@@ -17,6 +18,20 @@ struct StepOutcome {
     typename System::State state;
     typename System::Solution solution;
     double dt;
+};
+
+/// \brief What the schemes with explicit springs share: their velocities never depend on a
+/// step τ, and their step is the control's for the largest speed, never longer than `max_dt`.
+struct ExplicitSprings {
+    static constexpr bool implicit_springs = false;
+
+    template <StepControl Control>
+    static double first_tau(const Control&) { return 0.0; }
+
+    template <StepControl Control, class Motion>
+    static double step_length(const Control& control, const Motion& motion, double max_dt) {
+        return std::min(control.time_step(motion.max_speed), max_dt);
+    }
 };
 
 /// \brief An integration scheme: its order, whether its springs are linearly implicit (so a
