@@ -19,12 +19,14 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     app.add_option("--kt", p.kt, "tangential contact stiffness, units k0")->default_str("kn/2");
     app.add_option("--delta", p.delta, "lubrication regularization delta (reduced gap)");
     app.add_option("--max-gap", p.max_gap, "lubrication range xi_max (reduced gap)");
-    app.add_option("--dmax", p.dmax, "largest displacement per step, units a");
+    auto* dmax = app.add_option("--dmax", p.dmax, "largest displacement per step, units a")
+                     ->default_str("4e-3 with implicit springs, else 5e-4");
     app.add_option("--dt", p.dt, "a fixed step instead of --dmax's rule, units 1/shear rate, in (0, 1]")
         ->default_str("off");
-    app.add_option("--integrator", p.integrator,
+    auto* integrator = app.add_option("--integrator", p.integrator,
                    "euler, pc (mid-point predictor-corrector) or implicit (Euler with linearly implicit contact springs)")
-        ->check(CLI::IsMember({"euler", "pc", "implicit"}));
+        ->check(CLI::IsMember({"euler", "pc", "implicit"}))
+        ->default_str("implicit at mu > 0, euler at mu = 0");
     app.add_option("--lubrication", p.lubrication,
                    "squeeze, tangential, or none (Stokes drag only: no pair hydrodynamics, no contact dashpot)")
         ->check(CLI::IsMember({"squeeze", "tangential", "none"}));
@@ -69,6 +71,9 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     } catch (const CLI::ParseError& e) {
         return app.exit(e, out, err);
     }
+    // The defaults that depend on other options (docs/parameters.md).
+    if (integrator->count() == 0) p.integrator = p.mu > 0.0 ? "implicit" : "euler";
+    if (dmax->count() == 0) p.dmax = p.integrator == "implicit" ? implicit_default_dmax : explicit_default_dmax;
     return std::nullopt;
 }
 

@@ -19,9 +19,9 @@ struct Params {
     double kt = -1.0;  // < 0: kn/2
     double delta = 1e-3;
     double max_gap = 0.5;
-    double dmax = 5e-4;
-    double dt = 0.0;  // > 0: a fixed step of this length (units 1/γ̇) instead of --dmax's rule
-    std::string integrator = "euler";
+    double dmax = 5e-4;  // the command line's default depends on the integrator (parse_options)
+    double dt = 0.0;     // > 0: a fixed step of this length (units 1/γ̇) instead of --dmax's rule
+    std::string integrator = "euler";  // the command line's default: implicit at μ > 0
     std::string lubrication = "tangential";
     double strain = 1.0;
     std::uint64_t seed = 1;
@@ -41,6 +41,13 @@ struct Params {
     double dump = 0.0;  // strain between frames of trajectory.gsd; 0: none
     bool quiet = false;
 };
+
+/// The largest displacement per step that an integrator gets by default (units a): for the
+/// linearly implicit springs at μ > 0 the cheapest setting found within two combined standard
+/// errors of the converged reference on η_r, N₁, N₂, Π and N₁/σ (docs/precision.md); the
+/// reference code's 5×10⁻⁴ otherwise.
+constexpr double implicit_default_dmax = 4e-3;
+constexpr double explicit_default_dmax = 5e-4;
 
 /// Runs the simulation for one dimension and lubrication model; returns the exit code.
 template <int D, class Model>

@@ -82,11 +82,13 @@ def exact_restart(shear, work):
               "(also continued in place with --append, with the same summary means and angular.csv)")
     # The default solver refactorizes when its PCG time exceeds a factorization's, so even two
     # uninterrupted runs part at the tolerance's level; the resumed start is the stopped run's
-    # last state (to the PCG tolerance).
+    # last state (to the PCG tolerance; with explicit springs, whose stress the tolerance moves
+    # least: implicit springs add τ K_C U to the contact forces, which magnifies a velocity error).
     first, second = (os.path.join(work, f"reuse_{k}") for k in ("first", "second"))
-    run(shear, SCENE + EVERY + ["--strain", "0.05", "--out", first], check=True)
+    euler = ["--integrator", "euler"]
+    run(shear, SCENE + EVERY + euler + ["--strain", "0.05", "--out", first], check=True)
     run(shear, ["--checkpoint", os.path.join(first, "checkpoint.lubdyn"), "--strain", "0.025", "--every", "0.025",
-                "--quiet", "--out", second], check=True)
+                "--quiet", "--out", second] + euler, check=True)
     names = rows(first)[0].split(",")
     a = dict(zip(names, map(float, rows(first)[-1].split(","))))
     c = dict(zip(names, map(float, rows(second)[1].split(","))))
