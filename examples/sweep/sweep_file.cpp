@@ -155,7 +155,11 @@ double estimated_cost_hours(const shear::Params& p) {
     // docs/benchmarks.md, 62550 steps per strain); steps go as 1/d_max (or 1/dt for a fixed step),
     // a step as N^1.5; a rough ranking, not a promise.
     const double steps = p.dt > 0.0 ? 1.0 / (62550.0 * p.dt) : 5e-4 / p.dmax;
-    const double scheme = p.integrator == "implicit" ? 2.8 : p.integrator == "pc" ? 2.0 : 1.0;
+    // An implicit step costs more the longer it is (its matrix changes more between steps, so the
+    // reused factor is refreshed more often): 2.8 Euler steps at d_max 2e-3, 5 at 4e-3 (N = 1000).
+    const double scheme = p.integrator == "implicit" ? 2.8 * std::pow(std::max(p.dmax, 2e-3) / 2e-3, 0.8)
+                          : p.integrator == "pc"     ? 2.0
+                                                     : 1.0;
     const double friction = p.mu > 0.0 ? 1.0 : 0.5;
     const double dim = p.dim == 3 ? 1.0 : 0.2;
     const double lubrication = p.lubrication == "none" ? 0.02 : p.lubrication == "squeeze" ? 0.3 : 1.0;
