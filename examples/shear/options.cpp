@@ -5,6 +5,19 @@
 
 namespace shear {
 
+namespace {
+
+// The default d_max for an integrator and k_n (units k₀): shear.hpp's value at k_n ≤ 10⁵, shrunk
+// as 1/k_n above it, as the paper does, because a contact sticks only while its tangential
+// stretch stays below μ F_n/k_t ∝ 1/k_n (at k_n = 10⁷ a step of 4×10⁻³ slid most contacts,
+// docs/precision.md).
+double default_dmax(bool implicit_springs, double kn) {
+    const double at_1e5 = implicit_springs ? implicit_default_dmax : explicit_default_dmax;
+    return kn > 1e5 ? at_1e5 * (1e5 / kn) : at_1e5;
+}
+
+}  // namespace
+
 std::optional<int> parse_options(int argc, const char* const* argv, Params& p, std::ostream& out, std::ostream& err) {
     CLI::App app{"lubdyn-shear: rate-controlled simple shear of a dense suspension (lubrication + contacts).\n"
                  "Units: lengths a (small radius), time 1/shear rate, stiffness k0 = 6 pi eta0 a shear-rate."};
@@ -20,7 +33,7 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     app.add_option("--delta", p.delta, "lubrication regularization delta (reduced gap)");
     app.add_option("--max-gap", p.max_gap, "lubrication range xi_max (reduced gap)");
     auto* dmax = app.add_option("--dmax", p.dmax, "largest displacement per step, units a")
-                     ->default_str("4e-3 with implicit springs, else 5e-4");
+                     ->default_str("4e-3 with implicit springs, else 5e-4; times 1e5/kn above kn = 1e5");
     app.add_option("--dt", p.dt, "a fixed step instead of --dmax's rule, units 1/shear rate, in (0, 1]")
         ->default_str("off");
     auto* integrator = app.add_option("--integrator", p.integrator,
@@ -73,7 +86,7 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     }
     // The defaults that depend on other options (docs/parameters.md).
     if (integrator->count() == 0) p.integrator = p.mu > 0.0 ? "implicit" : "euler";
-    if (dmax->count() == 0) p.dmax = p.integrator == "implicit" ? implicit_default_dmax : explicit_default_dmax;
+    if (dmax->count() == 0) p.dmax = default_dmax(p.integrator == "implicit", p.kn);
     return std::nullopt;
 }
 

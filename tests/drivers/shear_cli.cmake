@@ -86,6 +86,30 @@ foreach(integrator euler pc implicit)
   endif()
 endforeach()
 
+# The defaults that follow other options (docs/parameters.md): implicit springs at d_max 4e-3
+# with friction, explicit Euler at 5e-4 without, d_max shrunk as 1/k_n above k_n = 1e5 (the
+# summary writes doubles to 17 digits: the patterns match the value to 13).
+foreach(case "1;100000;implicit;0\\.0040000000000" "0;100000;euler;0\\.00050000000000"
+             "1;10000000;implicit;(4\\.000000000000|3\\.999999999999)[0-9]*e-05"
+             "0;1000000;euler;(5\\.000000000000|4\\.999999999999)[0-9]*e-05" "1;1000;implicit;0\\.0040000000000")
+  list(GET case 0 mu)
+  list(GET case 1 kn)
+  list(GET case 2 integrator)
+  list(GET case 3 dmax)
+  execute_process(COMMAND ${SHEAR} --n 60 --phi 0.5 --strain 0.002 --every 0.002 --mu ${mu} --kn ${kn}
+                  --out ${WORK}/defaults-${mu}-${kn} --quiet RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "--mu ${mu} --kn ${kn} failed with ${rc}")
+  endif()
+  file(READ ${WORK}/defaults-${mu}-${kn}/summary.json summary)
+  if(NOT summary MATCHES "\"integrator\": {\"value\": \"${integrator}\"")
+    message(FATAL_ERROR "--mu ${mu} --kn ${kn}: the default integrator is not ${integrator}")
+  endif()
+  if(NOT summary MATCHES "\"dmax\": {\"value\": ${dmax}")
+    message(FATAL_ERROR "--mu ${mu} --kn ${kn}: the default d_max is not ${dmax}")
+  endif()
+endforeach()
+
 # Every lubrication model runs in 3D and 2D and is recorded; without lubrication the
 # hydrodynamic parts of the stress are zero.
 expect_rejected(lubrication --lubrication stokes)
