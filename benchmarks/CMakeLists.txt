@@ -17,6 +17,6 @@ if(TARGET lubdyn::cholmod)
     LIBS lubdyn::lubdyn lubdyn::cholmod)
 
   lubdyn_benchmark(bench_simulation
-    SOURCES simulation/bench_step.cpp io/bench_trajectory.cpp
-    LIBS lubdyn::lubdyn lubdyn::cholmod lubdyn::io)
+    SOURCES simulation/bench_step.cpp simulation/bench_large.cpp io/bench_trajectory.cpp
+    LIBS lubdyn::lubdyn lubdyn::cholmod lubdyn::iterative lubdyn::io)
 endif()

@@ -1,13 +1,21 @@
-# The compiled parts, one library each: file I/O and (optionally) the CHOLMOD solver.
+# The compiled parts, one library each: file I/O, the iterative solver and (optionally) the
+# CHOLMOD solver.
 add_library(lubdyn_io io/config_file.cpp io/gsd_file.cpp)
 add_library(lubdyn::io ALIAS lubdyn_io)
 set_target_properties(lubdyn_io PROPERTIES EXPORT_NAME io OUTPUT_NAME lubdyn_io POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(lubdyn_io PUBLIC lubdyn PRIVATE $<BUILD_INTERFACE:lubdyn_warnings>)
 set(exported lubdyn lubdyn_io)
 
+find_package(OpenMP REQUIRED)
+add_library(lubdyn_iterative solver/conjugate_gradient.cpp)
+add_library(lubdyn::iterative ALIAS lubdyn_iterative)
+set_target_properties(lubdyn_iterative PROPERTIES EXPORT_NAME iterative OUTPUT_NAME lubdyn_iterative
+                      POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(lubdyn_iterative PUBLIC lubdyn PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:lubdyn_warnings>)
+list(APPEND exported lubdyn_iterative)
+
 if(LUBDYN_WITH_CHOLMOD)
   find_package(CHOLMOD REQUIRED)
-  find_package(OpenMP REQUIRED)
   add_library(lubdyn_cholmod solver/cholmod_solver.cpp)
   add_library(lubdyn::cholmod ALIAS lubdyn_cholmod)
   set_target_properties(lubdyn_cholmod PROPERTIES EXPORT_NAME cholmod OUTPUT_NAME lubdyn_cholmod

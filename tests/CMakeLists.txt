@@ -24,8 +24,8 @@ include(consumer/consumers.cmake)
 if(TARGET lubdyn::cholmod)
   lubdyn_test_executable(test_hydro
     SOURCES hydro/test_lubrication.cpp hydro/test_pair_operators.cpp hydro/test_assembly.cpp
-            solver/test_velocity_solver.cpp solver/test_reused_factorization.cpp
-    LIBS lubdyn::lubdyn lubdyn::cholmod)
+            solver/test_velocity_solver.cpp solver/test_reused_factorization.cpp solver/test_conjugate_gradient.cpp
+    LIBS lubdyn::lubdyn lubdyn::cholmod lubdyn::iterative)
 
   lubdyn_test_executable(test_dynamics
     SOURCES contact/test_contact_law.cpp integrate/test_integrators.cpp integrate/test_implicit_contacts.cpp

@@ -12,6 +12,7 @@
 #include <lubdyn/init/random_bidisperse.hpp>
 #include <lubdyn/simulation/simulation.hpp>
 #include <lubdyn/solver/cholmod_solver.hpp>
+#include <lubdyn/solver/conjugate_gradient.hpp>
 #include <lubdyn/solver/reused_factorization.hpp>
 
 #include <benchmark/benchmark.h>
@@ -30,6 +31,26 @@ struct Reuse {
         return ReusedFactorization<CholmodSolver>({}, CholmodSolver({.threads = threads}));
     }
 };
+struct Cg {
+    static WithFallback<ConjugateGradient, CholmodSolver> make(int threads) {
+        return {ConjugateGradient({.threads = threads}), CholmodSolver({.threads = threads})};
+    }
+};
+
+template <class Solver>
+const char* solver_name() {
+    if constexpr (std::is_same_v<Solver, Reuse>) return " reuse";
+    else if constexpr (std::is_same_v<Solver, Cg>) return " cg";
+    else return " direct";
+}
+
+// Iterations of a solver policy that iterates (0 for one that factorizes only).
+template <class S>
+double iterations(const S& s) {
+    if constexpr (requires { s.iterations(); }) return static_cast<double>(s.iterations());
+    else if constexpr (requires { s.iterative(); }) return iterations(s.iterative());
+    else return 0.0;
+}
 
 // Non-zeros of the Cholesky factor behind a solver policy (0 for one without a factor).
 template <class S>
@@ -44,6 +65,7 @@ double factor_nonzeros(const S& s) {
 template <class S>
 double factorizations(const S& s) {
     if constexpr (requires { s.factorizations(); }) return static_cast<double>(s.factorizations());
+    else if constexpr (requires { s.fallbacks(); }) return static_cast<double>(s.fallbacks());
     else if constexpr (requires { s.translational(); }) return factorizations(s.translational());
     else return 0.0;
 }
@@ -68,6 +90,7 @@ void BM_Step(benchmark::State& state) {
     for (int k = 0; k < 20; ++k) sim.step();
     const PhaseTimes before = sim.times();
     const double factorizations0 = factorizations(sim.velocity_solver().linear_solver());
+    const double iterations0 = iterations(sim.velocity_solver().linear_solver());
     const double strain0 = sim.strain();
     const auto steps0 = sim.steps();
     const auto wall0 = std::chrono::steady_clock::now();
@@ -85,10 +108,12 @@ void BM_Step(benchmark::State& state) {
     state.counters["solve%"] = 100.0 * (t.solve - before.solve) / total;
     state.counters["refactorizations"] = factorizations(sim.velocity_solver().linear_solver()) - factorizations0;
     state.counters["factor_MB"] = factor_nonzeros(sim.velocity_solver().linear_solver()) * 8e-6;
+    state.counters["iterations/step"] =
+        (iterations(sim.velocity_solver().linear_solver()) - iterations0) / static_cast<double>(sim.steps() - steps0);
     state.counters["peak_MB"] = peak_rss_mb();
     const char* model = std::is_same_v<Model, SqueezeTangential> ? "" : std::is_same_v<Model, SqueezeOnly> ? " squeeze" : " none";
     state.SetLabel(std::string(std::is_same_v<Contact, Coulomb> ? "mu=1" : "mu=0") + " threads=" + std::to_string(threads) +
-                   (std::is_same_v<Solver, Reuse> ? " reuse" : " direct") +
+                   solver_name<Solver>() +
                    (Scheme::implicit_springs ? " implicit" : " euler") + model);
 }
 
@@ -98,10 +123,10 @@ void BM_Scene(benchmark::State& state) {
     BM_Step<Contact, Solver, Euler, Model>(state);
 }
 
-// How the default scene's step grows with N (one core; growth.py fits the exponent).
-template <class Contact>
+// How the default scene's step grows with N (growth.py fits the exponent).
+template <class Contact, class Solver>
 void BM_Growth(benchmark::State& state) {
-    BM_Step<Contact, Reuse>(state);
+    BM_Step<Contact, Solver>(state);
 }
 BENCHMARK_TEMPLATE(BM_Step, Frictionless, Direct)->ArgsProduct({{500, 1000}, {50, 56}, {1}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_TEMPLATE(BM_Step, Coulomb, Direct)->ArgsProduct({{500, 1000}, {50, 56}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
@@ -128,9 +153,14 @@ LUBDYN_SCENE(Frictionless, SqueezeOnly, Direct);
 // 1000 … 16 000 at φ = 0.56, μ = 0 and 1, one thread and (N ≥ 4000) two; a fixed count of
 // steps after the warm-up, since a step at 16 000 takes seconds, and enough of them that the
 // reused factor is refactorized several times within (the `refactorizations` counter).
-BENCHMARK_TEMPLATE(BM_Growth, Frictionless)->ArgsProduct({{1000, 2000, 4000, 8000, 16000}, {56}, {1, 2}})
+// Conjugate gradients (no factor) go on to 64 000.
+BENCHMARK_TEMPLATE(BM_Growth, Frictionless, Reuse)->ArgsProduct({{1000, 2000, 4000, 8000, 16000}, {56}, {1, 2}})
     ->Unit(benchmark::kMillisecond)->Iterations(80);
-BENCHMARK_TEMPLATE(BM_Growth, Coulomb)->ArgsProduct({{1000, 2000, 4000, 8000, 16000}, {56}, {1, 2}})
+BENCHMARK_TEMPLATE(BM_Growth, Coulomb, Reuse)->ArgsProduct({{1000, 2000, 4000, 8000, 16000}, {56}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)->Iterations(80);
+BENCHMARK_TEMPLATE(BM_Growth, Frictionless, Cg)->ArgsProduct({{1000, 2000, 4000, 8000, 16000, 32000, 64000}, {56}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)->Iterations(80);
+BENCHMARK_TEMPLATE(BM_Growth, Coulomb, Cg)->ArgsProduct({{1000, 2000, 4000, 8000, 16000, 32000, 64000}, {56}, {1, 2}})
     ->Unit(benchmark::kMillisecond)->Iterations(80);
 
 }  // namespace

@@ -66,12 +66,16 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
                    "strain between samples of the steady-state averages and angular distributions (the stress "
                    "is computed only on sampled and output steps); 0 samples every step")
         ->default_str("every/10");
-    app.add_option("--threads", p.threads, "threads for the sparse Cholesky (OpenMP and OpenBLAS)");
+    app.add_option("--threads", p.threads,
+                   "threads for the sparse Cholesky (OpenMP and OpenBLAS) and for conjugate gradients");
     app.add_option("--solver", p.solver,
-                   "reuse: PCG preconditioned with an earlier Cholesky factor (relative residual --tolerance); "
-                   "direct: a fresh Cholesky factorization every solve")
-        ->check(CLI::IsMember({"reuse", "direct"}));
-    app.add_option("--tolerance", p.tolerance, "relative residual of the PCG solves of --solver reuse, in (0, 1e-3]");
+                   "auto: reuse below 8000 particles (48 000 unknowns), cg from there on; "
+                   "reuse: PCG preconditioned with an earlier Cholesky factor; "
+                   "cg: conjugate gradients with a block-Jacobi preconditioner and no factor (a factorization "
+                   "answers a solve that misses 1000 iterations); direct: a fresh Cholesky factorization every solve")
+        ->check(CLI::IsMember({"auto", "reuse", "cg", "direct"}));
+    app.add_option("--tolerance", p.tolerance,
+                   "relative residual of the iterative solves (reuse, cg, auto), in (0, 1e-3]");
     app.add_option("--skin", p.skin, "neighbour-list skin, units a");
     app.add_flag("--pair-snapshots", p.pair_snapshots, "write per-pair normal forces and N1 contributions at each output");
     app.add_option("--dump", p.dump,

@@ -11,8 +11,7 @@
 #include <lubdyn/io/gsd_trajectory.hpp>
 #include <lubdyn/stress/pair_views.hpp>
 #include <lubdyn/simulation/simulation.hpp>
-#include <lubdyn/solver/cholmod_solver.hpp>
-#include <lubdyn/solver/reused_factorization.hpp>
+#include <lubdyn/solver/selected_solver.hpp>
 
 #include <algorithm>
 #include <cerrno>
@@ -48,6 +47,15 @@ inline std::vector<lubdyn::io::ParameterRecord> run_parameters(const Params& p, 
             {"dt", json_number(p.dt)},
             {"solver", p.solver},                 {"tolerance", json_number(p.tolerance)},
             {"skin", json_number(p.skin)},        {"threads", std::to_string(p.threads)}};
+}
+
+inline lubdyn::SelectedSolver::Options solver_options(const Params& p) {
+    using Kind = lubdyn::SelectedSolver::Kind;
+    const Kind kind = p.solver == "direct" ? Kind::direct
+                      : p.solver == "reuse" ? Kind::reuse
+                      : p.solver == "cg"    ? Kind::cg
+                                            : Kind::automatic;
+    return {.kind = kind, .tolerance = p.tolerance, .threads = p.threads};
 }
 
 // Refuses to resume with other physics than the checkpoint's run had (unless forced) and
@@ -255,7 +263,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     param("checkpoint", json_string(p.checkpoint), "-");
     param("threads", std::to_string(p.threads), "-");
     param("solver", json_string(p.solver), "-");
-    param("tolerance", json_number(p.solver == "reuse" ? p.tolerance : std::nan("")), "relative residual");
+    param("tolerance", json_number(p.solver == "direct" ? std::nan("") : p.tolerance), "relative residual");
     param("skin", json_number(p.skin), "a", true);
     j << "  },\n  \"units\": {\"length\": \"a (small radius)\", \"time\": \"1/gammadot\", \"stress\": \"eta0 gammadot\", "
          "\"force\": \"F0 = 6 pi eta0 a^2 gammadot\"},\n";
@@ -481,13 +489,7 @@ int run(const Params& p) {
             restore_contacts(sim, start.contacts);
             return drive(sim, p, kt, name, start);
         };
-        if (p.solver == "direct") {
-            Simulation sim(std::move(config), lub, contact, scheme, control, CholmodSolver({.threads = p.threads}),
-                           SimulationOptions{.skin = p.skin});
-            return continue_run(sim);
-        }
-        Simulation sim(std::move(config), lub, contact, scheme, control,
-                       ReusedFactorization<CholmodSolver>({.tolerance = p.tolerance}, CholmodSolver({.threads = p.threads})),
+        Simulation sim(std::move(config), lub, contact, scheme, control, SelectedSolver(solver_options(p)),
                        SimulationOptions{.skin = p.skin});
         return continue_run(sim);
     };

@@ -32,8 +32,8 @@ struct Params {
     double steady_from = -1.0;  // < 0: strain/2
     double sample = -1.0;       // strain between samples of the averages; < 0: every/10, 0: each step
     int threads = 1;
-    std::string solver = "reuse";
-    double tolerance = 1e-6;  // PCG relative residual of --solver reuse
+    std::string solver = "auto";
+    double tolerance = 1e-6;  // relative residual of the iterative solves (--solver reuse, cg, auto)
     double skin = 0.3;
     bool force = false;   // resume a checkpoint with different physics parameters
     bool append = false;  // continue the rows of out/rheology.csv (with --checkpoint)

@@ -36,5 +36,7 @@
 #include <lubdyn/io/force_network_svg.hpp>
 #include <lubdyn/stress/jamming_fit.hpp>
 #include <lubdyn/stress/pair_views.hpp>
+#include <lubdyn/solver/conjugate_gradient.hpp>
+#include <lubdyn/solver/pcg.hpp>
 #include <lubdyn/solver/reused_factorization.hpp>
 #include <lubdyn/solver/translational_solver.hpp>

@@ -17,14 +17,17 @@ namespace lubdyn {
 /// sorted row indices), the layout CHOLMOD (stype = 1) and Eigen (`Upper`) read directly.
 struct SymmetricCsc {
     int n = 0;
+    /// Size of the dense diagonal blocks the unknowns come in (a particle's dofs), for block
+    /// preconditioners; n is a multiple of it.
+    int block = 1;
     std::vector<int> colptr;
     std::vector<int> rowind;
     std::vector<double> values;
 };
 
-/// \brief y = A x for a symmetric matrix stored by its upper triangle.
-inline Eigen::VectorXd multiply(const SymmetricCsc& a, const Eigen::VectorXd& x) {
-    Eigen::VectorXd y = Eigen::VectorXd::Zero(a.n);
+/// \brief y = A x for a symmetric matrix stored by its upper triangle, into y (not aliasing x).
+inline void multiply(const SymmetricCsc& a, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> y) {
+    y.setZero();
     for (int c = 0; c < a.n; ++c) {
         double yc = 0.0;
         const double xc = x[c];
@@ -35,6 +38,12 @@ inline Eigen::VectorXd multiply(const SymmetricCsc& a, const Eigen::VectorXd& x)
         }
         y[c] += yc;
     }
+}
+
+/// \brief y = A x for a symmetric matrix stored by its upper triangle.
+inline Eigen::VectorXd multiply(const SymmetricCsc& a, const Eigen::VectorXd& x) {
+    Eigen::VectorXd y(a.n);
+    multiply(a, x, y);
     return y;
 }
 
@@ -65,6 +74,7 @@ public:
 
         auto& m = csc_;
         m.n = static_cast<int>(n_particles * dofs);
+        m.block = dofs;
         m.colptr.assign(m.n + 1, 0);
         for (std::size_t j = 0; j < n_particles; ++j) {
             for (int q = 0; q < dofs; ++q) {

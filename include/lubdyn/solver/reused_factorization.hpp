@@ -4,6 +4,7 @@
 #pragma once
 
 #include <lubdyn/solver/linear_solver.hpp>
+#include <lubdyn/solver/pcg.hpp>
 #include <lubdyn/solver/velocity_solver.hpp>
 
 #include <chrono>
@@ -43,8 +44,7 @@ public:
     void analyze(const SymmetricCsc& a) {
         direct_.analyze(a);
         stale_ = true;
-        last_.clear();
-        before_last_.clear();
+        warm_.clear();
     }
 
     void factorize(const SymmetricCsc& a) {
@@ -55,12 +55,11 @@ public:
 
     void solve(Eigen::MatrixXd& b) {
         if (!current_) throw NumericalError("ReusedFactorization::solve called before factorize");
-        if (exact_ || !pcg(b)) {
+        if (exact_ || !iterate(b)) {
             if (!exact_) refactor();
             direct_.solve(b);
         }
-        before_last_ = std::move(last_);
-        last_.assign(b.colwise().begin(), b.colwise().end());
+        warm_.remember(b);
     }
 
     std::size_t factorizations() const { return factorizations_; }
@@ -82,83 +81,35 @@ private:
         ++factorizations_;
     }
 
-    Eigen::VectorXd guess(std::size_t column, Eigen::Index n) const {
-        const bool one = column < last_.size() && last_[column].size() == n;
-        const bool two = one && column < before_last_.size() && before_last_[column].size() == n;
-        if (two) return 2.0 * last_[column] - before_last_[column];
-        return one ? last_[column] : Eigen::VectorXd::Zero(n);
-    }
-
-    // PCG on all columns in lockstep, so that each iteration applies the preconditioner to
-    // every unconverged column in one triangular solve (it is memory bound: a second column
-    // costs little). False if a column fails; b is then left as it was.
-    bool pcg(Eigen::MatrixXd& b) {
+    // PCG with the earlier factor as preconditioner: one triangular solve per iteration for all
+    // unconverged columns. False if a column fails; b is then left as it was.
+    bool iterate(Eigen::MatrixXd& b) {
         const auto t0 = Clock::now();
-        const Eigen::Index n = b.rows(), m = b.cols();
-        Eigen::MatrixXd x(n, m), r(n, m), p(n, m);
-        std::vector<double> rz(static_cast<std::size_t>(m)), target(static_cast<std::size_t>(m));
-        std::vector<Eigen::Index> active;
-        for (Eigen::Index c = 0; c < m; ++c) {
-            const auto k = static_cast<std::size_t>(c);
-            x.col(c) = guess(k, n);
-            r.col(c) = b.col(c) - multiply(*current_, x.col(c));
-            target[k] = options_.tolerance * b.col(c).norm();
-            if (r.col(c).norm() > target[k]) active.push_back(c);
-        }
-        auto precondition = [&](const std::vector<Eigen::Index>& cols) {
-            Eigen::MatrixXd z(n, static_cast<Eigen::Index>(cols.size()));
-            for (std::size_t k = 0; k < cols.size(); ++k) z.col(static_cast<Eigen::Index>(k)) = r.col(cols[k]);
-            direct_.solve(z);
-            return z;
+        x_.resize(b.rows(), b.cols());
+        for (Eigen::Index c = 0; c < b.cols(); ++c) warm_.guess(static_cast<std::size_t>(c), x_.col(c));
+        auto multiply_by = [&](Eigen::Ref<const Eigen::VectorXd> p, Eigen::Ref<Eigen::VectorXd> q) {
+            multiply(*current_, p, q);
         };
-        bool ok = true;
-        if (!active.empty()) {
-            const Eigen::MatrixXd z = precondition(active);
-            for (std::size_t k = 0; k < active.size(); ++k) {
-                p.col(active[k]) = z.col(static_cast<Eigen::Index>(k));
-                rz[static_cast<std::size_t>(active[k])] = r.col(active[k]).dot(p.col(active[k]));
-            }
-        }
-        for (int it = 1; !active.empty(); ++it) {
-            if (it > options_.max_iterations) {
-                ok = false;
-                break;
-            }
-            std::vector<Eigen::Index> still;
-            for (Eigen::Index c : active) {
-                const Eigen::VectorXd q = multiply(*current_, p.col(c));
-                const double curvature = p.col(c).dot(q);
-                if (!(curvature > 0.0)) {
-                    ok = false;
-                    break;
-                }
-                const double alpha = rz[static_cast<std::size_t>(c)] / curvature;
-                x.col(c) += alpha * p.col(c);
-                r.col(c) -= alpha * q;
-                if (r.col(c).norm() > target[static_cast<std::size_t>(c)]) still.push_back(c);
-            }
-            iterations_ += active.size();
-            if (!ok) break;
-            active = std::move(still);
-            if (active.empty()) break;
-            const Eigen::MatrixXd z = precondition(active);
-            for (std::size_t k = 0; k < active.size(); ++k) {
-                const Eigen::Index c = active[k];
-                const double rz_next = r.col(c).dot(z.col(static_cast<Eigen::Index>(k)));
-                p.col(c) = z.col(static_cast<Eigen::Index>(k)) + (rz_next / rz[static_cast<std::size_t>(c)]) * p.col(c);
-                rz[static_cast<std::size_t>(c)] = rz_next;
-            }
-        }
-        if (ok) b = x;
+        auto precondition = [&](const Eigen::MatrixXd& r, const std::vector<Eigen::Index>& cols, Eigen::MatrixXd& z) {
+            gathered_.resize(r.rows(), static_cast<Eigen::Index>(cols.size()));
+            for (std::size_t k = 0; k < cols.size(); ++k) gathered_.col(static_cast<Eigen::Index>(k)) = r.col(cols[k]);
+            direct_.solve(gathered_);
+            for (std::size_t k = 0; k < cols.size(); ++k) z.col(cols[k]) = gathered_.col(static_cast<Eigen::Index>(k));
+        };
+        const PcgResult result = pcg(multiply_by, precondition, b, x_, options_.tolerance, options_.max_iterations, work_);
+        iterations_ += result.iterations;
+        if (result.converged) b = x_;
         ++pcg_solves_;
         pcg_seconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
-        return ok;
+        return result.converged;
     }
 
     Options options_;
     Direct direct_;
     const SymmetricCsc* current_ = nullptr;
-    std::vector<Eigen::VectorXd> last_, before_last_;  // the last two solutions, per column
+    WarmStart warm_;
+    PcgWorkspace work_;
+    Eigen::MatrixXd x_, gathered_;
     bool stale_ = true, exact_ = false;
     double factor_seconds_ = 0.0, pcg_seconds_ = 0.0;
     std::size_t factorizations_ = 0, iterations_ = 0, pcg_solves_ = 0;

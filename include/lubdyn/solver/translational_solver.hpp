@@ -93,6 +93,7 @@ private:
     void map_pattern(const SymmetricCsc& a) {
         n_ = a.n;
         part_.n = a.n / dofs * kept;
+        part_.block = kept;
         part_.colptr.assign(static_cast<std::size_t>(part_.n) + 1, 0);
         part_.rowind.clear();
         source_.clear();

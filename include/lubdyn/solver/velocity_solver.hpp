@@ -129,6 +129,8 @@ public:
     const ResistanceMatrix<D>& augmented_resistance() const { return augmented_; }
     const Lubrication<M>& lubrication() const { return lub_; }
     const Solver& linear_solver() const { return solver_; }
+    /// \brief The solver of R_FU + A (`update_augmented`).
+    const AugmentedSolver& augmented_linear_solver() const { return augmented_solver_; }
     std::size_t analyses() const { return analyses_; }
     std::size_t factorizations() const { return factorizations_; }
     /// \brief Time spent in assembly, analysis, factorization and solves so far.
