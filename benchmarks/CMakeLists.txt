@@ -19,4 +19,7 @@ if(TARGET lubdyn::cholmod)
   lubdyn_benchmark(bench_simulation
     SOURCES simulation/bench_step.cpp simulation/bench_large.cpp io/bench_trajectory.cpp
     LIBS lubdyn::lubdyn lubdyn::cholmod lubdyn::iterative lubdyn::io)
+  if(TARGET lubdyn::petsc)
+    target_link_libraries(bench_simulation PRIVATE lubdyn::petsc)
+  endif()
 endif()

@@ -26,6 +26,10 @@ if(TARGET lubdyn::cholmod)
     SOURCES hydro/test_lubrication.cpp hydro/test_pair_operators.cpp hydro/test_assembly.cpp
             solver/test_velocity_solver.cpp solver/test_reused_factorization.cpp solver/test_conjugate_gradient.cpp
     LIBS lubdyn::lubdyn lubdyn::cholmod lubdyn::iterative)
+  if(TARGET lubdyn::petsc)  # the optional AMG path, tested when it is built
+    target_sources(test_hydro PRIVATE solver/test_petsc_amg.cpp)
+    target_link_libraries(test_hydro PRIVATE lubdyn::petsc)
+  endif()
 
   lubdyn_test_executable(test_dynamics
     SOURCES contact/test_contact_law.cpp integrate/test_integrators.cpp integrate/test_implicit_contacts.cpp
@@ -45,7 +49,12 @@ add_test(NAME compile_fail_contact_law
 set_tests_properties(compile_fail_contact_law PROPERTIES PASS_REGULAR_EXPRESSION "ContactLaw")
 
 if(TARGET lubdyn-shear)
-  add_test(NAME shear_cli COMMAND ${CMAKE_COMMAND} -DSHEAR=$<TARGET_FILE:lubdyn-shear>
+  if(TARGET lubdyn::petsc)
+    set(with_petsc ON)
+  else()
+    set(with_petsc OFF)
+  endif()
+  add_test(NAME shear_cli COMMAND ${CMAKE_COMMAND} -DSHEAR=$<TARGET_FILE:lubdyn-shear> -DPETSC=${with_petsc}
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/shear_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/drivers/shear_cli.cmake)
 endif()
 

@@ -2,11 +2,14 @@
 // the assembly of R_FU with the block-Jacobi preconditioner, and one cold conjugate-gradient
 // solve of the strain-driven velocities, with each phase's seconds and the process's peak
 // memory (run one N per process for the peak to be its own:
-// --benchmark_filter='BM_LargeSystem/100000').
+// --benchmark_filter='BM_LargeSystem/100000'). Above 10⁴ particles the start is N/8
+// generated and tiled 2 × 2 × 2 (bench::large_start; generate_s is then that time).
 #include <lubdyn/init/random_bidisperse.hpp>
 #include <lubdyn/solver/cholmod_solver.hpp>
 #include <lubdyn/solver/conjugate_gradient.hpp>
 #include <lubdyn/solver/velocity_solver.hpp>
+
+#include "../support/scenes.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -28,7 +31,7 @@ void BM_LargeSystem(benchmark::State& state) {
     using Solver = WithFallback<ConjugateGradient, CholmodSolver>;
     for (auto _ : state) {
         auto t0 = std::chrono::steady_clock::now();
-        const auto c = init::random_bidisperse<3>({.n = n, .phi = 0.56, .seed = 1});
+        const auto c = bench::large_start(n, 0.56);
         state.counters["generate_s"] = seconds_since(t0);
         t0 = std::chrono::steady_clock::now();
         PairList<3> list;

@@ -13,7 +13,12 @@
 #include <lubdyn/simulation/simulation.hpp>
 #include <lubdyn/solver/cholmod_solver.hpp>
 #include <lubdyn/solver/conjugate_gradient.hpp>
+#ifdef LUBDYN_HAVE_PETSC
+#include <lubdyn/solver/petsc_amg.hpp>
+#endif
 #include <lubdyn/solver/reused_factorization.hpp>
+
+#include "../support/scenes.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -36,11 +41,19 @@ struct Cg {
         return {ConjugateGradient({.threads = threads}), CholmodSolver({.threads = threads})};
     }
 };
+#ifdef LUBDYN_HAVE_PETSC
+struct Amg {
+    static WithFallback<PetscAmg, CholmodSolver> make(int threads) { return {PetscAmg{}, CholmodSolver({.threads = threads})}; }
+};
+#endif
 
 template <class Solver>
 const char* solver_name() {
     if constexpr (std::is_same_v<Solver, Reuse>) return " reuse";
     else if constexpr (std::is_same_v<Solver, Cg>) return " cg";
+#ifdef LUBDYN_HAVE_PETSC
+    else if constexpr (std::is_same_v<Solver, Amg>) return " amg";
+#endif
     else return " direct";
 }
 
@@ -85,7 +98,7 @@ void BM_Step(benchmark::State& state) {
     const int threads = static_cast<int>(state.range(2));
     Contact contact{};
     if constexpr (std::is_same_v<Contact, Coulomb>) contact.mu = 1.0;
-    Simulation sim(init::random_bidisperse<3>({.n = n, .phi = phi, .seed = 1}), Lubrication<Model>{}, contact, Scheme{},
+    Simulation sim(bench::large_start(n, phi), Lubrication<Model>{}, contact, Scheme{},
                    MaxDisplacement{.d_max = 5e-4}, Solver::make(threads));
     for (int k = 0; k < 20; ++k) sim.step();
     const PhaseTimes before = sim.times();
@@ -153,7 +166,7 @@ LUBDYN_SCENE(Frictionless, SqueezeOnly, Direct);
 // 1000 … 16 000 at φ = 0.56, μ = 0 and 1, one thread and (N ≥ 4000) two; a fixed count of
 // steps after the warm-up, since a step at 16 000 takes seconds, and enough of them that the
 // reused factor is refactorized several times within (the `refactorizations` counter).
-// Conjugate gradients (no factor) go on to 64 000.
+// Conjugate gradients (no factor) go on to 64 000 (above 10 000 from a tiled start, bench::large_start).
 BENCHMARK_TEMPLATE(BM_Growth, Frictionless, Reuse)->ArgsProduct({{1000, 2000, 4000, 8000, 16000}, {56}, {1, 2}})
     ->Unit(benchmark::kMillisecond)->Iterations(80);
 BENCHMARK_TEMPLATE(BM_Growth, Coulomb, Reuse)->ArgsProduct({{1000, 2000, 4000, 8000, 16000}, {56}, {1, 2}})
@@ -162,5 +175,12 @@ BENCHMARK_TEMPLATE(BM_Growth, Frictionless, Cg)->ArgsProduct({{1000, 2000, 4000,
     ->Unit(benchmark::kMillisecond)->Iterations(80);
 BENCHMARK_TEMPLATE(BM_Growth, Coulomb, Cg)->ArgsProduct({{1000, 2000, 4000, 8000, 16000, 32000, 64000}, {56}, {1, 2}})
     ->Unit(benchmark::kMillisecond)->Iterations(80);
+#ifdef LUBDYN_HAVE_PETSC
+// PETSc's AMG (hypre BoomerAMG), one thread (PETSc's sequential matrices).
+BENCHMARK_TEMPLATE(BM_Growth, Frictionless, Amg)->ArgsProduct({{1000, 4000, 16000, 64000}, {56}, {1}})
+    ->Unit(benchmark::kMillisecond)->Iterations(80);
+BENCHMARK_TEMPLATE(BM_Growth, Coulomb, Amg)->ArgsProduct({{1000, 4000, 16000, 64000}, {56}, {1}})
+    ->Unit(benchmark::kMillisecond)->Iterations(80);
+#endif
 
 }  // namespace

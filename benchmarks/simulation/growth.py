@@ -2,7 +2,8 @@
 """How the cost of a step grows with N: runs bench_simulation's BM_Growth cases (the default
 scene, squeeze + tangential lubrication, Euler, d_max 5e-4, phi 0.56, from a generated
 configuration after 20 warm-up steps) with the reused factor (--solver reuse, N up to 16 000)
-or conjugate gradients with block Jacobi and no factor (--solver cg, N up to 64 000), each in a
+or conjugate gradients with block Jacobi and no factor (--solver cg, N up to 64 000), or with
+PETSc's BoomerAMG (--solver amg, one thread, builds with PETSc), each in a
 process of its own so that its peak memory is its own, then fits ms/step = c N^p by least
 squares in log-log and prints p.
 
@@ -25,7 +26,8 @@ import sys
 import time
 
 
-CASES = {"reuse": (1000, 2000, 4000, 8000, 16000), "cg": (1000, 2000, 4000, 8000, 16000, 32000, 64000)}
+CASES = {"reuse": (1000, 2000, 4000, 8000, 16000), "cg": (1000, 2000, 4000, 8000, 16000, 32000, 64000),
+         "amg": (1000, 4000, 16000, 64000)}
 
 
 def run_case(bench, contact, solver, n, threads):

@@ -69,11 +69,13 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     app.add_option("--threads", p.threads,
                    "threads for the sparse Cholesky (OpenMP and OpenBLAS) and for conjugate gradients");
     app.add_option("--solver", p.solver,
-                   "auto: reuse below 8000 particles (48 000 unknowns), cg from there on; "
+                   "auto: reuse below 1000 particles (6000 unknowns; 2000 particles with --lubrication squeeze), "
+                   "cg from there on; "
                    "reuse: PCG preconditioned with an earlier Cholesky factor; "
                    "cg: conjugate gradients with a block-Jacobi preconditioner and no factor (a factorization "
-                   "answers a solve that misses 1000 iterations); direct: a fresh Cholesky factorization every solve")
-        ->check(CLI::IsMember({"auto", "reuse", "cg", "direct"}));
+                   "answers a solve that misses 1000 iterations); amg: conjugate gradients preconditioned with hypre's "
+                   "BoomerAMG through PETSc (builds with PETSc only); direct: a fresh Cholesky factorization every solve")
+        ->check(CLI::IsMember({"auto", "reuse", "cg", "amg", "direct"}));
     app.add_option("--tolerance", p.tolerance,
                    "relative residual of the iterative solves (reuse, cg, auto), in (0, 1e-3]");
     app.add_option("--skin", p.skin, "neighbour-list skin, units a");

@@ -54,6 +54,7 @@ inline lubdyn::SelectedSolver::Options solver_options(const Params& p) {
     const Kind kind = p.solver == "direct" ? Kind::direct
                       : p.solver == "reuse" ? Kind::reuse
                       : p.solver == "cg"    ? Kind::cg
+                      : p.solver == "amg"   ? Kind::amg
                                             : Kind::automatic;
     return {.kind = kind, .tolerance = p.tolerance, .threads = p.threads};
 }

@@ -31,6 +31,24 @@ expect_rejected(broken.conf --config ${WORK}/broken.conf)
 expect_rejected(missing.conf --config ${WORK}/missing.conf)
 expect_rejected(checkpoint --config ${WORK}/broken.conf --checkpoint ${WORK}/broken.conf)
 
+# The iterative solvers run a short case; --solver amg needs a build with PETSc.
+foreach(solver cg reuse)
+  execute_process(COMMAND ${SHEAR} --n 60 --phi 0.5 --mu 1 --strain 0.004 --every 0.002 --solver ${solver}
+                  --out ${WORK}/solver-${solver} --quiet RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "--solver ${solver} run failed with ${rc}")
+  endif()
+endforeach()
+if(PETSC)
+  execute_process(COMMAND ${SHEAR} --n 60 --phi 0.5 --strain 0.004 --every 0.002 --solver amg
+                  --out ${WORK}/solver-amg --quiet RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "--solver amg run failed with ${rc}")
+  endif()
+else()
+  expect_rejected(solver --solver amg)
+endif()
+
 set(out ${WORK}/good)
 execute_process(COMMAND ${SHEAR} --n 60 --phi 0.5 --strain 0.004 --every 0.002 --out ${out} --quiet RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)

@@ -1,6 +1,7 @@
 #include <lubdyn/init/random_bidisperse.hpp>
 #include <lubdyn/simulation/simulation.hpp>
 #include <lubdyn/solver/cholmod_solver.hpp>
+#include <lubdyn/solver/conjugate_gradient.hpp>
 #include <lubdyn/solver/reused_factorization.hpp>
 
 #include <catch2/catch.hpp>
@@ -24,15 +25,18 @@ TEST_CASE("reused factorization: PCG solutions match fresh direct solves along a
     CHECK(s.iterations() > 0);
 }
 
-TEST_CASE("reused factorization: at the default tolerance V stays within it of a direct solve along a trajectory",
-          "[solver]") {
+using CgWithFallback = WithFallback<ConjugateGradient, CholmodSolver>;
+
+TEMPLATE_TEST_CASE("iterative solvers: at the default tolerance V stays within it of a direct solve along a trajectory",
+                   "[solver]", ReusedFactorization<CholmodSolver>, CgWithFallback) {
     // Each step's V against a fresh direct solve of the same state (not a second trajectory,
     // which a chaotic flow would carry away): the error follows the tolerance (docs/precision.md
-    // measures 0.4–0.9 × it on average at N = 500, 18 × at worst), and the split too.
+    // measures 0.4–0.9 × it on average at N = 500, 18 × at worst for the reused factor), and
+    // the split too.
     const double tolerance = ReusedFactorization<CholmodSolver>::Options{}.tolerance;
+    REQUIRE(ConjugateGradient::Options{}.tolerance == tolerance);  // the defaults tested are one
     const auto c = init::random_bidisperse<3>({.n = 150, .phi = 0.57, .seed = 15});
-    Simulation sim(c, Lubrication<SqueezeTangential>{}, Coulomb{}, Euler{}, MaxDisplacement{.d_max = 5e-4},
-                   ReusedFactorization<CholmodSolver>{});
+    Simulation sim(c, Lubrication<SqueezeTangential>{}, Coulomb{}, Euler{}, MaxDisplacement{.d_max = 5e-4}, TestType{});
     double worst = 0.0;
     for (int k = 0; k < 150; ++k) {
         sim.step();
@@ -47,8 +51,14 @@ TEST_CASE("reused factorization: at the default tolerance V stays within it of a
     }
     INFO("largest relative error of V " << worst << " at tolerance " << tolerance);
     CHECK(worst < 100.0 * tolerance);
-    CHECK(worst > 0.0);  // the solves were iterative (how many depends on timings)
-    CHECK(sim.velocity_solver().linear_solver().pcg_solves() > 0);
+    CHECK(worst > 0.0);  // the solves were iterative
+    const auto& s = sim.velocity_solver().linear_solver();
+    if constexpr (requires { s.fallbacks(); }) {
+        CHECK(s.fallbacks() == 0);
+        CHECK(s.iterative().iterations() > 0);
+    } else {
+        CHECK(s.pcg_solves() > 0);  // how many depends on timings
+    }
 }
 
 TEST_CASE("reused factorization: refactorizes when PCG would need too many iterations", "[solver]") {

@@ -1,12 +1,15 @@
 /// \file
-/// \brief A solver policy chosen at run time among the direct factor, the reused factor and
-/// conjugate gradients, or by the size of the matrix (needs `lubdyn::cholmod` and
-/// `lubdyn::iterative`).
+/// \brief A solver policy chosen at run time among the direct factor, the reused factor,
+/// conjugate gradients and (with `lubdyn::petsc`) PETSc's AMG, or by the size of the matrix
+/// (needs `lubdyn::cholmod` and `lubdyn::iterative`).
 #pragma once
 
 #include <lubdyn/solver/cholmod_solver.hpp>
 #include <lubdyn/solver/conjugate_gradient.hpp>
 #include <lubdyn/solver/reused_factorization.hpp>
+#ifdef LUBDYN_HAVE_PETSC
+#include <lubdyn/solver/petsc_amg.hpp>
+#endif
 
 #include <string_view>
 #include <variant>
@@ -20,7 +23,8 @@ namespace lubdyn {
 /// docs/benchmarks.md ("Iterative solves").
 class SelectedSolver {
 public:
-    enum class Kind { direct, reuse, cg, automatic };
+    /// `amg` needs `lubdyn::petsc` (LUBDYN_HAVE_PETSC); without it the constructor refuses it.
+    enum class Kind { direct, reuse, cg, amg, automatic };
 
     struct Options {
         Kind kind = Kind::automatic;
@@ -28,19 +32,28 @@ public:
         double tolerance = 1e-6;
         int threads = 1;  ///< CHOLMOD/OpenBLAS threads, and those of conjugate gradients
         /// The reused factor below, conjugate gradients from here on (unknowns: 6 per particle
-        /// for R_FU in 3D, 3 for squeeze-only lubrication's translations).
-        int crossover_unknowns = 6 * 8000;
+        /// for R_FU in 3D, 3 for squeeze-only lubrication's translations). At 1000 particles,
+        /// φ = 0.56, μ = 1 from a steady state, conjugate gradients take 0.55 times the reused
+        /// factor's time with the linearly implicit springs and 1.07 times with Euler at
+        /// d_max 5×10⁻⁴; at 500, 1.06 and 1.6 times (docs/benchmarks.md).
+        int crossover_unknowns = 6 * 1000;
         ConjugateGradient::Preconditioner preconditioner = ConjugateGradient::Preconditioner::block_jacobi;
-        int max_iterations = 1000;  ///< of conjugate gradients
+        int max_iterations = 1000;  ///< of conjugate gradients (500 with AMG)
     };
 
     using Iterative = WithFallback<ConjugateGradient, CholmodSolver>;
+#ifdef LUBDYN_HAVE_PETSC
+    using Multigrid = WithFallback<PetscAmg, CholmodSolver>;
+#else
+    struct Multigrid {};  // not built: the kind is refused
+#endif
 
     SelectedSolver() : SelectedSolver(Options{}) {}
     explicit SelectedSolver(Options options) : options_(options) {
         // Validates the options of the solvers it may choose, before any matrix.
         (void)make(Kind::reuse);
         (void)make(Kind::cg);
+        if (options.kind == Kind::amg) (void)make(Kind::amg);
     }
     /// \brief A solver with the same options and no matrix yet.
     SelectedSolver(const SelectedSolver& other) : SelectedSolver(other.options_) {}
@@ -73,12 +86,18 @@ public:
     std::size_t factorizations() const {
         if (const auto* r = std::get_if<ReusedFactorization<CholmodSolver>>(&solver_)) return r->factorizations();
         if (const auto* c = std::get_if<Iterative>(&solver_)) return c->fallbacks();
+#ifdef LUBDYN_HAVE_PETSC
+        if (const auto* g = std::get_if<Multigrid>(&solver_)) return g->fallbacks();
+#endif
         return direct_factorizations_;
     }
     /// \brief PCG or conjugate-gradient iterations by the solver in use, summed over right-hand sides.
     std::size_t iterations() const {
         if (const auto* r = std::get_if<ReusedFactorization<CholmodSolver>>(&solver_)) return r->iterations();
         if (const auto* c = std::get_if<Iterative>(&solver_)) return c->iterative().iterations();
+#ifdef LUBDYN_HAVE_PETSC
+        if (const auto* g = std::get_if<Multigrid>(&solver_)) return g->iterative().iterations();
+#endif
         return 0;
     }
     /// \brief Non-zeros of the factor in use (0 for conjugate gradients that never fell back).
@@ -90,7 +109,7 @@ public:
     }
 
 private:
-    using Variant = std::variant<std::monostate, CholmodSolver, ReusedFactorization<CholmodSolver>, Iterative>;
+    using Variant = std::variant<std::monostate, CholmodSolver, ReusedFactorization<CholmodSolver>, Iterative, Multigrid>;
 
     Variant make(Kind k) const {
         const CholmodSolver direct({.threads = options_.threads});
@@ -99,6 +118,15 @@ private:
         case Kind::reuse:
             return Variant(std::in_place_type<ReusedFactorization<CholmodSolver>>,
                            ReusedFactorization<CholmodSolver>::Options{.tolerance = options_.tolerance}, direct);
+        case Kind::amg:
+#ifdef LUBDYN_HAVE_PETSC
+            return Variant(std::in_place_type<Multigrid>,
+                           PetscAmg({.tolerance = options_.tolerance, .max_iterations = std::min(options_.max_iterations, 500)}),
+                           direct);
+#else
+            require_parameter(false, "solver", "amg", "direct, reuse, cg or auto: this build has no PETSc (lubdyn::petsc)");
+            return Variant{};
+#endif
         default:
             return Variant(std::in_place_type<Iterative>,
                            ConjugateGradient({.tolerance = options_.tolerance,
@@ -113,7 +141,8 @@ private:
     void visit(F&& f) {
         std::visit(
             [&](auto& s) {
-                if constexpr (std::is_same_v<std::decay_t<decltype(s)>, std::monostate>) {
+                using T = std::decay_t<decltype(s)>;
+                if constexpr (std::is_same_v<T, std::monostate> || (std::is_same_v<T, Multigrid> && !have_petsc)) {
                     throw NumericalError("SelectedSolver used before analyze");
                 } else {
                     f(s);
@@ -122,6 +151,11 @@ private:
             solver_);
     }
 
+#ifdef LUBDYN_HAVE_PETSC
+    static constexpr bool have_petsc = true;
+#else
+    static constexpr bool have_petsc = false;
+#endif
     Options options_;
     Variant solver_;
     Kind active_ = Kind::automatic;
@@ -134,6 +168,7 @@ constexpr std::string_view name_of(SelectedSolver::Kind k) {
     case SelectedSolver::Kind::direct: return "direct";
     case SelectedSolver::Kind::reuse: return "reuse";
     case SelectedSolver::Kind::cg: return "cg";
+    case SelectedSolver::Kind::amg: return "amg";
     default: return "auto";
     }
 }
