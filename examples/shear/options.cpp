@@ -69,7 +69,7 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     app.add_option("--threads", p.threads,
                    "threads for the sparse Cholesky (OpenMP and OpenBLAS) and for conjugate gradients");
     app.add_option("--solver", p.solver,
-                   "auto: reuse below 1000 particles (6000 unknowns; 2000 particles with --lubrication squeeze), "
+                   "auto: reuse below 500 particles (3000 unknowns; 1000 particles with --lubrication squeeze), "
                    "cg from there on; "
                    "reuse: PCG preconditioned with an earlier Cholesky factor; "
                    "cg: conjugate gradients with a block-Jacobi preconditioner and no factor (a factorization "

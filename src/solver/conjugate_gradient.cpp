@@ -5,8 +5,6 @@
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCore>
 
-#include <omp.h>
-
 #include <algorithm>
 #include <sstream>
 #include <vector>
@@ -14,50 +12,93 @@
 namespace lubdyn {
 namespace {
 
-// y = A x with A symmetric by its upper triangle, on `threads` OpenMP threads, without a second
-// copy of the matrix: column ranges of about equal non-zeros, one per thread, each scattering
-// into its own vector of `partial` (the upper triangle writes rows above its columns); the
-// vectors are then summed.
-void multiply_threaded(const SymmetricCsc& a, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> y,
-                       int threads, std::vector<Eigen::VectorXd>& partial) {
-    if (threads <= 1) {
-        multiply(a, x, y);
-        return;
-    }
-    partial.resize(static_cast<std::size_t>(threads));
-    const auto nnz = static_cast<double>(a.colptr[static_cast<std::size_t>(a.n)]);
-#pragma omp parallel num_threads(threads)
-    {
-        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-        Eigen::VectorXd& yt = partial[static_cast<std::size_t>(t)];
-        yt.setZero(a.n);
-        auto first_column = [&](int k) {
-            const auto target = static_cast<int>(nnz * k / nt);
-            return static_cast<int>(std::lower_bound(a.colptr.begin(), a.colptr.end() - 1, target) - a.colptr.begin());
-        };
-        const int c0 = first_column(t), c1 = t + 1 == nt ? a.n : first_column(t + 1);
-        for (int c = c0; c < c1; ++c) {
-            double yc = 0.0;
-            const double xc = x[c];
-            for (int k = a.colptr[c]; k < a.colptr[c + 1]; ++k) {
-                const int r = a.rowind[k];
-                yt[r] += a.values[k] * xc;
-                if (r != c) yc += a.values[k] * x[r];
-            }
-            yt[c] += yc;
-        }
-#pragma omp barrier
-#pragma omp for schedule(static)
-        for (int i = 0; i < a.n; ++i) {
-            double s = 0.0;
-            for (int k = 0; k < nt; ++k) s += partial[static_cast<std::size_t>(k)][i];
-            y[i] = s;
-        }
-    }
-}
-
 constexpr int max_block = 6;  // a particle's dofs in 3D
 using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_block, max_block>;
+
+// The full matrix (both triangles) in block rows of b × b dense blocks, each stored column by
+// column: a product reads every block once, block rows in parallel, with no scatter and 1/b² of
+// the index storage of a compressed matrix (the upper triangle alone would need a scatter).
+struct BlockRows {
+    int b = 1, rows = 0;
+    std::vector<int> start, column, diagonal;  // per block row: first block, its diagonal block
+    std::vector<double> values;
+    std::vector<int> first, second;  // per entry of the upper triangle: where its value goes (-1: nowhere)
+
+    int find(int row, int col) const {
+        const auto begin = column.begin() + start[static_cast<std::size_t>(row)];
+        const auto end = column.begin() + start[static_cast<std::size_t>(row) + 1];
+        return static_cast<int>(std::lower_bound(begin, end, col) - column.begin());
+    }
+
+    void map(const SymmetricCsc& a) {
+        b = a.block;
+        rows = a.n / b;
+        std::vector<std::vector<int>> cols(static_cast<std::size_t>(rows));
+        for (int c = 0; c < a.n; ++c) {
+            for (int k = a.colptr[c]; k < a.colptr[c + 1]; ++k) {
+                const int row = a.rowind[k] / b, col = c / b;
+                cols[static_cast<std::size_t>(row)].push_back(col);
+                cols[static_cast<std::size_t>(col)].push_back(row);
+            }
+        }
+        start.assign(static_cast<std::size_t>(rows) + 1, 0);
+        column.clear();
+        for (int r = 0; r < rows; ++r) {
+            auto& c = cols[static_cast<std::size_t>(r)];
+            std::sort(c.begin(), c.end());
+            c.erase(std::unique(c.begin(), c.end()), c.end());
+            column.insert(column.end(), c.begin(), c.end());
+            start[static_cast<std::size_t>(r) + 1] = static_cast<int>(column.size());
+        }
+        diagonal.resize(static_cast<std::size_t>(rows));
+        for (int r = 0; r < rows; ++r) diagonal[static_cast<std::size_t>(r)] = find(r, r);
+        values.assign(column.size() * static_cast<std::size_t>(b * b), 0.0);
+        first.assign(a.values.size(), -1);
+        second.assign(a.values.size(), -1);
+        for (int c = 0; c < a.n; ++c) {
+            for (int k = a.colptr[c]; k < a.colptr[c + 1]; ++k) {
+                const int r = a.rowind[k], br = r / b, bc = c / b, ir = r % b, ic = c % b;
+                const auto e = static_cast<std::size_t>(k);
+                first[e] = find(br, bc) * b * b + ic * b + ir;
+                if (br != bc) second[e] = find(bc, br) * b * b + ir * b + ic;
+                else if (ir != ic) second[e] = find(br, bc) * b * b + ir * b + ic;
+            }
+        }
+    }
+
+    void fill(const SymmetricCsc& a) {
+        for (std::size_t e = 0; e < first.size(); ++e) {
+            values[static_cast<std::size_t>(first[e])] = a.values[e];
+            if (second[e] >= 0) values[static_cast<std::size_t>(second[e])] = a.values[e];
+        }
+    }
+
+    template <int B>
+    void multiply_blocks(const double* x, double* y, int threads) const {
+        constexpr int most = B == Eigen::Dynamic ? max_block : B;
+        using Block = Eigen::Matrix<double, B, B, 0, most, most>;
+        using Segment = Eigen::Matrix<double, B, 1, 0, most, 1>;
+#pragma omp parallel for num_threads(threads) schedule(static)
+        for (int r = 0; r < rows; ++r) {
+            Segment sum = Segment::Zero(b);
+            for (int k = start[static_cast<std::size_t>(r)]; k < start[static_cast<std::size_t>(r) + 1]; ++k) {
+                sum.noalias() += Eigen::Map<const Block>(values.data() + static_cast<std::size_t>(k) * b * b, b, b) *
+                                 Eigen::Map<const Segment>(x + static_cast<std::ptrdiff_t>(column[static_cast<std::size_t>(k)]) * b, b);
+            }
+            Eigen::Map<Segment>(y + static_cast<std::ptrdiff_t>(r) * b, b) = sum;
+        }
+    }
+
+    // y = A x, on `threads` OpenMP threads; fixed-size blocks for a particle's 6 and 3 dofs.
+    void multiply(const double* x, double* y, int threads) const {
+        switch (b) {
+        case 6: multiply_blocks<6>(x, y, threads); break;
+        case 3: multiply_blocks<3>(x, y, threads); break;
+        default: multiply_blocks<Eigen::Dynamic>(x, y, threads);
+        }
+    }
+};
+
 
 }  // namespace
 
@@ -71,7 +112,7 @@ struct ConjugateGradient::Impl {
     WarmStart warm;
     PcgWorkspace work;
     Eigen::MatrixXd x;
-    std::vector<Eigen::VectorXd> partial;  // per-thread products
+    BlockRows full;  // the matrix the products use
     std::size_t iterations = 0, solves = 0;
 
     void invert_blocks() {
@@ -79,21 +120,16 @@ struct ConjugateGradient::Impl {
         inverse_blocks.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(b));
         int failed = -1;
 #pragma omp parallel for num_threads(options.threads) schedule(static)
-        for (int first = 0; first < n; first += b) {
-            SmallMatrix d = SmallMatrix::Zero(b, b);
-            for (int q = 0; q < b; ++q) {
-                const int c = first + q;
-                for (int k = a->colptr[c + 1] - 1; k >= a->colptr[c] && a->rowind[k] >= first; --k) {
-                    d(a->rowind[k] - first, q) = a->values[k];
-                }
-            }
-            const Eigen::LLT<SmallMatrix, Eigen::Upper> llt(d);
+        for (int r = 0; r < full.rows; ++r) {
+            const auto d = Eigen::Map<const SmallMatrix>(
+                full.values.data() + static_cast<std::size_t>(full.diagonal[static_cast<std::size_t>(r)]) * b * b, b, b);
+            const Eigen::LLT<SmallMatrix> llt(d);
             if (llt.info() != Eigen::Success) {
 #pragma omp critical
-                if (failed < 0 || first < failed) failed = first;
+                if (failed < 0 || r * b < failed) failed = r * b;
                 continue;
             }
-            Eigen::Map<Eigen::MatrixXd>(inverse_blocks.data() + static_cast<std::size_t>(first) * b, b, b) =
+            Eigen::Map<Eigen::MatrixXd>(inverse_blocks.data() + static_cast<std::size_t>(r) * b * b, b, b) =
                 llt.solve(SmallMatrix::Identity(b, b));
         }
         if (failed >= 0) {
@@ -141,14 +177,16 @@ void ConjugateGradient::analyze(const SymmetricCsc& a) {
     require_parameter(a.block >= 1 && a.block <= max_block && a.n % a.block == 0, "block", a.block,
                       "in [1, " + std::to_string(max_block) + "] and a divisor of the matrix size " + std::to_string(a.n));
     impl_->block = a.block;
+    impl_->full.map(a);
     impl_->a = nullptr;
     impl_->warm.clear();
 }
 
 void ConjugateGradient::factorize(const SymmetricCsc& a) {
     Impl& m = *impl_;
-    if (a.block != m.block) analyze(a);
+    if (a.block != m.block || a.values.size() != m.full.first.size()) analyze(a);
     m.a = &a;
+    m.full.fill(a);
     if (m.options.preconditioner == Preconditioner::block_jacobi) {
         m.invert_blocks();
         return;
@@ -167,7 +205,7 @@ void ConjugateGradient::solve(Eigen::MatrixXd& b) {
     m.x.resize(b.rows(), b.cols());
     for (Eigen::Index c = 0; c < b.cols(); ++c) m.warm.guess(static_cast<std::size_t>(c), m.x.col(c));
     auto multiply_by = [&](Eigen::Ref<const Eigen::VectorXd> p, Eigen::Ref<Eigen::VectorXd> q) {
-        multiply_threaded(*m.a, p, q, m.options.threads, m.partial);
+        m.full.multiply(p.data(), q.data(), m.options.threads);
     };
     auto precondition = [&](const Eigen::MatrixXd& r, const std::vector<Eigen::Index>& cols, Eigen::MatrixXd& z) {
         m.precondition(r, cols, z);

@@ -113,6 +113,10 @@ struct PetscAmg::Impl {
         } else {
             check(PCSetType(pc, PCGAMG), "PCSetType");
         }
+        // Options under the prefix lubdyn_ (PETSC_OPTIONS="-lubdyn_pc_hypre_boomeramg_strong_threshold
+        // 0.6", -lubdyn_ksp_view, ...) tune or inspect the solver without a rebuild.
+        check(KSPSetOptionsPrefix(ksp, "lubdyn_"), "KSPSetOptionsPrefix");
+        check(KSPSetFromOptions(ksp), "KSPSetFromOptions");
         stale = true;
         fresh = false;
         setup_seconds = solve_seconds = 0.0;

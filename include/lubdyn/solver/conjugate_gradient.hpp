@@ -23,7 +23,9 @@ public:
 /// \brief A solver policy that solves by preconditioned conjugate gradients to a relative
 /// residual ‖b − A x‖ ≤ tolerance ‖b‖, warm-started from the extrapolation of the last two
 /// solutions of each column (the previous steps' velocities). `factorize` builds only the
-/// preconditioner and keeps a reference to the matrix, which must outlive the solves.
+/// preconditioner and copies the matrix into block rows of SymmetricCsc::block × block dense
+/// blocks, both triangles (twice the upper triangle's values, 1/block² of its indices), so that
+/// a product reads each block once, rows in parallel on `threads`, with no scatter.
 ///
 /// Preconditioners: block Jacobi, the inverse of each diagonal block of SymmetricCsc::block
 /// unknowns (a particle's 6 × 6 resistance in 3D), threaded like the products; or Eigen's

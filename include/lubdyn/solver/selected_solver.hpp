@@ -32,11 +32,11 @@ public:
         double tolerance = 1e-6;
         int threads = 1;  ///< CHOLMOD/OpenBLAS threads, and those of conjugate gradients
         /// The reused factor below, conjugate gradients from here on (unknowns: 6 per particle
-        /// for R_FU in 3D, 3 for squeeze-only lubrication's translations). At 1000 particles,
-        /// φ = 0.56, μ = 1 from a steady state, conjugate gradients take 0.55 times the reused
-        /// factor's time with the linearly implicit springs and 1.07 times with Euler at
-        /// d_max 5×10⁻⁴; at 500, 1.06 and 1.6 times (docs/benchmarks.md).
-        int crossover_unknowns = 6 * 1000;
+        /// for R_FU in 3D, 3 for squeeze-only lubrication's translations). From steady states at
+        /// φ = 0.56, μ = 1, conjugate gradients take 0.35 (1000 particles), 0.51 (500) and 1.04
+        /// (150) times the reused factor's time a step with the linearly implicit springs, and
+        /// 0.64, 0.87 and 1.24 times with Euler at d_max 5×10⁻⁴ (docs/benchmarks.md).
+        int crossover_unknowns = 6 * 500;
         ConjugateGradient::Preconditioner preconditioner = ConjugateGradient::Preconditioner::block_jacobi;
         int max_iterations = 1000;  ///< of conjugate gradients (500 with AMG)
     };
