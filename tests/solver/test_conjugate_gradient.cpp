@@ -2,25 +2,19 @@
 #include <lubdyn/simulation/simulation.hpp>
 #include <lubdyn/solver/selected_solver.hpp>
 
+#include "../support/velocity_solves.hpp"
+
 #include <catch2/catch.hpp>
 
 using namespace lubdyn;
+using test::relative;
+using test::velocities;
 using Catch::Matchers::Contains;
 using Preconditioner = ConjugateGradient::Preconditioner;
 
 namespace {
 
-template <int D, LubricationModel M, LinearSolver S>
-Eigen::VectorXd velocities(const Configuration<D>& c, const Eigen::VectorXd& external, S solver) {
-    PairList<D> list;
-    list.build(c.box, c.particles.position, c.particles.radius);
-    VelocitySolver<D, M, S> vs(Lubrication<M>{}, std::move(solver));
-    vs.update(c.box, c.particles.position, c.particles.radius, list.pairs());
-    return vs.velocities(external);
-}
-
-double relative(const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).norm() / b.norm(); }
-
+// Every particle displaced by about `by` in a fixed pattern (the pair list stays valid).
 template <int D>
 Configuration<D> moved(Configuration<D> c, double by) {
     for (std::size_t k = 0; k < c.particles.size(); ++k) {

@@ -5,26 +5,15 @@
 #include <lubdyn/solver/petsc_amg.hpp>
 #include <lubdyn/solver/selected_solver.hpp>
 
+#include "../support/velocity_solves.hpp"
+
 #include <catch2/catch.hpp>
 
 using namespace lubdyn;
+using test::relative;
+using test::velocities;
 using Catch::Matchers::Contains;
 using Method = PetscAmg::Method;
-
-namespace {
-
-template <int D, LubricationModel M, LinearSolver S>
-Eigen::VectorXd velocities(const Configuration<D>& c, const Eigen::VectorXd& external, S solver) {
-    PairList<D> list;
-    list.build(c.box, c.particles.position, c.particles.radius);
-    VelocitySolver<D, M, S> vs(Lubrication<M>{}, std::move(solver));
-    vs.update(c.box, c.particles.position, c.particles.radius, list.pairs());
-    return vs.velocities(external);
-}
-
-double relative(const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).norm() / b.norm(); }
-
-}  // namespace
 
 TEMPLATE_TEST_CASE("PETSc AMG: dense random configurations solve to the tolerance of a direct solve", "[solver][petsc]",
                    SqueezeOnly, SqueezeTangential) {
