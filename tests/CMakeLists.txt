@@ -4,12 +4,20 @@ include(Catch)
 add_library(lubdyn_catch_main STATIC support/catch_main.cpp)
 target_link_libraries(lubdyn_catch_main PUBLIC Catch2::Catch2)
 
+# Under the sanitizers, LeakSanitizer leaves out what MPI keeps until exit (support/lsan.supp).
+# Full stack unwinding on malloc lets the suppressions see through MPI's libraries.
+set(lubdyn_test_environment "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/support/lsan.supp:print_suppressions=0:fast_unwind_on_malloc=0")
+
 # A few test executables, each grouping the tests of several headers, to keep the build short.
 function(lubdyn_test_executable name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "MPI" "" "SOURCES;LIBS" ${ARGN})
+  set(lubdyn_discover_properties "")
+  if(LUBDYN_SANITIZE AND T_MPI)  # a test that starts MPI: LeakSanitizer as above
+    set(lubdyn_discover_properties PROPERTIES ENVIRONMENT "${lubdyn_test_environment}")
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE lubdyn_catch_main lubdyn_warnings ${T_LIBS})
-  catch_discover_tests(${name} TEST_PREFIX "${name}: ")
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " ${lubdyn_discover_properties})
 endfunction()
 
 lubdyn_test_executable(test_foundation
@@ -27,8 +35,9 @@ if(TARGET lubdyn::cholmod)
             solver/test_velocity_solver.cpp solver/test_reused_factorization.cpp solver/test_conjugate_gradient.cpp
     LIBS lubdyn::lubdyn lubdyn::cholmod lubdyn::iterative)
   if(TARGET lubdyn::petsc)  # the optional AMG path, tested when it is built
-    target_sources(test_hydro PRIVATE solver/test_petsc_amg.cpp)
-    target_link_libraries(test_hydro PRIVATE lubdyn::petsc)
+    lubdyn_test_executable(test_petsc MPI
+      SOURCES solver/test_petsc_amg.cpp
+      LIBS lubdyn::lubdyn lubdyn::cholmod lubdyn::iterative lubdyn::petsc)
   endif()
 
   lubdyn_test_executable(test_dynamics
@@ -56,6 +65,9 @@ if(TARGET lubdyn-shear)
   endif()
   add_test(NAME shear_cli COMMAND ${CMAKE_COMMAND} -DSHEAR=$<TARGET_FILE:lubdyn-shear> -DPETSC=${with_petsc}
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/shear_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/drivers/shear_cli.cmake)
+  if(LUBDYN_SANITIZE)
+    set_tests_properties(shear_cli PROPERTIES ENVIRONMENT "${lubdyn_test_environment}")
+  endif()
 endif()
 
 
