@@ -50,13 +50,7 @@ inline std::vector<lubdyn::io::ParameterRecord> run_parameters(const Params& p, 
 }
 
 inline lubdyn::SelectedSolver::Options solver_options(const Params& p) {
-    using Kind = lubdyn::SelectedSolver::Kind;
-    const Kind kind = p.solver == "direct" ? Kind::direct
-                      : p.solver == "reuse" ? Kind::reuse
-                      : p.solver == "cg"    ? Kind::cg
-                      : p.solver == "amg"   ? Kind::amg
-                                            : Kind::automatic;
-    return {.kind = kind, .tolerance = p.tolerance, .threads = p.threads};
+    return {.kind = lubdyn::kind_named(p.solver), .tolerance = p.tolerance, .threads = p.threads};
 }
 
 // Refuses to resume with other physics than the checkpoint's run had (unless forced) and

@@ -99,14 +99,12 @@ struct BlockRows {
     }
 };
 
-
 }  // namespace
 
 struct ConjugateGradient::Impl {
     Options options;
-    const SymmetricCsc* a = nullptr;
-    int block = 1;
-    std::vector<double> inverse_blocks;  // block × block inverse of each diagonal block, column-major
+    bool ready = false;  // a matrix is factorized
+    BlockRows inverse;   // block Jacobi: the inverse of each diagonal block, a block-diagonal matrix
     Eigen::SparseMatrix<double> upper;    // a copy for Eigen's incomplete Cholesky
     Eigen::IncompleteCholesky<double, Eigen::Upper> incomplete;
     WarmStart warm;
@@ -116,8 +114,16 @@ struct ConjugateGradient::Impl {
     std::size_t iterations = 0, solves = 0;
 
     void invert_blocks() {
-        const int n = a->n, b = block;
-        inverse_blocks.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(b));
+        const int b = full.b;
+        if (inverse.rows != full.rows || inverse.b != b) {
+            inverse.b = b;
+            inverse.rows = full.rows;
+            inverse.start.resize(static_cast<std::size_t>(full.rows) + 1);
+            inverse.column.resize(static_cast<std::size_t>(full.rows));
+            for (int r = 0; r <= full.rows; ++r) inverse.start[static_cast<std::size_t>(r)] = r;
+            for (int r = 0; r < full.rows; ++r) inverse.column[static_cast<std::size_t>(r)] = r;
+            inverse.values.resize(static_cast<std::size_t>(full.rows) * static_cast<std::size_t>(b * b));
+        }
         int failed = -1;
 #pragma omp parallel for num_threads(options.threads) schedule(static)
         for (int r = 0; r < full.rows; ++r) {
@@ -129,7 +135,7 @@ struct ConjugateGradient::Impl {
                 if (failed < 0 || r * b < failed) failed = r * b;
                 continue;
             }
-            Eigen::Map<Eigen::MatrixXd>(inverse_blocks.data() + static_cast<std::size_t>(r) * b * b, b, b) =
+            Eigen::Map<Eigen::MatrixXd>(inverse.values.data() + static_cast<std::size_t>(r) * b * b, b, b) =
                 llt.solve(SmallMatrix::Identity(b, b));
         }
         if (failed >= 0) {
@@ -145,17 +151,7 @@ struct ConjugateGradient::Impl {
             for (Eigen::Index c : cols) z.col(c) = incomplete.solve(r.col(c));
             return;
         }
-        const int n = a->n, b = block;
-        for (Eigen::Index c : cols) {
-            const double* rc = r.col(c).data();
-            double* zc = z.col(c).data();
-#pragma omp parallel for num_threads(options.threads) schedule(static)
-            for (int first = 0; first < n; first += b) {
-                Eigen::Map<Eigen::VectorXd>(zc + first, b).noalias() =
-                    Eigen::Map<const Eigen::MatrixXd>(inverse_blocks.data() + static_cast<std::size_t>(first) * b, b, b) *
-                    Eigen::Map<const Eigen::VectorXd>(rc + first, b);
-            }
-        }
+        for (Eigen::Index c : cols) inverse.multiply(r.col(c).data(), z.col(c).data(), options.threads);
     }
 };
 
@@ -176,17 +172,16 @@ ConjugateGradient& ConjugateGradient::operator=(ConjugateGradient&&) noexcept = 
 void ConjugateGradient::analyze(const SymmetricCsc& a) {
     require_parameter(a.block >= 1 && a.block <= max_block && a.n % a.block == 0, "block", a.block,
                       "in [1, " + std::to_string(max_block) + "] and a divisor of the matrix size " + std::to_string(a.n));
-    impl_->block = a.block;
     impl_->full.map(a);
-    impl_->a = nullptr;
+    impl_->ready = false;
     impl_->warm.clear();
 }
 
 void ConjugateGradient::factorize(const SymmetricCsc& a) {
     Impl& m = *impl_;
-    if (a.block != m.block || a.values.size() != m.full.first.size()) analyze(a);
-    m.a = &a;
+    if (a.block != m.full.b || a.values.size() != m.full.first.size()) analyze(a);
     m.full.fill(a);
+    m.ready = true;
     if (m.options.preconditioner == Preconditioner::block_jacobi) {
         m.invert_blocks();
         return;
@@ -201,7 +196,7 @@ void ConjugateGradient::factorize(const SymmetricCsc& a) {
 
 void ConjugateGradient::solve(Eigen::MatrixXd& b) {
     Impl& m = *impl_;
-    if (!m.a) throw NumericalError("ConjugateGradient::solve called before factorize");
+    if (!m.ready) throw NumericalError("ConjugateGradient::solve called before factorize");
     m.x.resize(b.rows(), b.cols());
     for (Eigen::Index c = 0; c < b.cols(); ++c) m.warm.guess(static_cast<std::size_t>(c), m.x.col(c));
     auto multiply_by = [&](Eigen::Ref<const Eigen::VectorXd> p, Eigen::Ref<Eigen::VectorXd> q) {

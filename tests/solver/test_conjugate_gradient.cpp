@@ -155,6 +155,8 @@ TEST_CASE("selected solver: automatic takes the factor below the crossover and c
     (void)squeeze.velocities(f);
     CHECK(squeeze.linear_solver().translational().active() == SelectedSolver::Kind::reuse);
     CHECK(name_of(SelectedSolver::Kind::automatic) == "auto");
+    CHECK(kind_named("cg") == SelectedSolver::Kind::cg);
+    CHECK_THROWS_WITH(kind_named("lu"), Contains("solver"));
 #ifndef LUBDYN_HAVE_PETSC
     CHECK_THROWS_WITH(SelectedSolver({.kind = SelectedSolver::Kind::amg}), Contains("no PETSc"));
 #endif

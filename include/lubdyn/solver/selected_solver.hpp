@@ -44,8 +44,6 @@ public:
     using Iterative = WithFallback<ConjugateGradient, CholmodSolver>;
 #ifdef LUBDYN_HAVE_PETSC
     using Multigrid = WithFallback<PetscAmg, CholmodSolver>;
-#else
-    struct Multigrid {};  // not built: the kind is refused
 #endif
 
     SelectedSolver() : SelectedSolver(Options{}) {}
@@ -66,7 +64,7 @@ public:
 
     void analyze(const SymmetricCsc& a) {
         const Kind k = kind_for(a.n);
-        if (k != active_ || std::holds_alternative<std::monostate>(solver_)) {
+        if (k != active_) {  // active_ starts as automatic, which no matrix gets
             solver_ = make(k);
             active_ = k;
         }
@@ -109,7 +107,11 @@ public:
     }
 
 private:
+#ifdef LUBDYN_HAVE_PETSC
     using Variant = std::variant<std::monostate, CholmodSolver, ReusedFactorization<CholmodSolver>, Iterative, Multigrid>;
+#else
+    using Variant = std::variant<std::monostate, CholmodSolver, ReusedFactorization<CholmodSolver>, Iterative>;
+#endif
 
     Variant make(Kind k) const {
         const CholmodSolver direct({.threads = options_.threads});
@@ -141,8 +143,7 @@ private:
     void visit(F&& f) {
         std::visit(
             [&](auto& s) {
-                using T = std::decay_t<decltype(s)>;
-                if constexpr (std::is_same_v<T, std::monostate> || (std::is_same_v<T, Multigrid> && !have_petsc)) {
+                if constexpr (std::is_same_v<std::decay_t<decltype(s)>, std::monostate>) {
                     throw NumericalError("SelectedSolver used before analyze");
                 } else {
                     f(s);
@@ -151,11 +152,6 @@ private:
             solver_);
     }
 
-#ifdef LUBDYN_HAVE_PETSC
-    static constexpr bool have_petsc = true;
-#else
-    static constexpr bool have_petsc = false;
-#endif
     Options options_;
     Variant solver_;
     Kind active_ = Kind::automatic;
@@ -171,6 +167,16 @@ constexpr std::string_view name_of(SelectedSolver::Kind k) {
     case SelectedSolver::Kind::amg: return "amg";
     default: return "auto";
     }
+}
+
+/// \brief The kind `name_of` spells `name`; InvalidParameter naming `parameter` for any other.
+inline SelectedSolver::Kind kind_named(std::string_view name, std::string_view parameter = "solver") {
+    using Kind = SelectedSolver::Kind;
+    for (const Kind k : {Kind::direct, Kind::reuse, Kind::cg, Kind::amg, Kind::automatic}) {
+        if (name_of(k) == name) return k;
+    }
+    require_parameter(false, parameter, name, "auto, reuse, cg, amg or direct");
+    return Kind::automatic;
 }
 
 }  // namespace lubdyn
