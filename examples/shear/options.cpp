@@ -19,8 +19,9 @@ double default_dmax(bool implicit_springs, double kn) {
 }  // namespace
 
 std::optional<int> parse_options(int argc, const char* const* argv, Params& p, std::ostream& out, std::ostream& err) {
-    CLI::App app{"lubdyn-shear: rate-controlled simple shear of a dense suspension (lubrication + contacts).\n"
-                 "Units: lengths a (small radius), time 1/shear rate, stiffness k0 = 6 pi eta0 a shear-rate."};
+    CLI::App app{"lubdyn-shear: rate- or stress-controlled simple shear of a dense suspension (lubrication + contacts).\n"
+                 "Units: lengths a (small radius), time 1/shear rate, stiffness k0 = 6 pi eta0 a shear-rate; with "
+                 "--repulsion or --critical-load forces in F0, stiffness F0/a, time 6 pi eta0 a^2/F0."};
     app.option_defaults()->always_capture_default();
     app.add_option("--dim", p.dim, "2 (monolayer) or 3")->check(CLI::IsMember({2, 3}));
     app.add_option("--n", p.n, "number of particles (ignored with --config)");
@@ -30,11 +31,31 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     app.add_option("--mu", p.mu, "friction coefficient; 0 selects the frictionless law");
     app.add_option("--kn", p.kn, "normal contact stiffness, units k0");
     app.add_option("--kt", p.kt, "tangential contact stiffness, units k0")->default_str("kn/2");
+    app.add_option("--repulsion", p.repulsion,
+                   "amplitude F_R0 of the exponential repulsion F_R0 (a_i a_j/(a_i + a_j)) exp(-xi/lambda), units F0/a; "
+                   "with --critical-load, makes F0 the unit of force and the rate a variable (docs/thickening.md)")
+        ->default_str("0 (none)");
+    app.add_option("--debye", p.debye, "Debye length lambda of the repulsion (reduced gap), in (0, 1]");
+    app.add_option("--critical-load", p.critical_load,
+                   "critical load F_CL, units F0: a contact is frictionless below it, Coulomb with "
+                   "|F_t| <= mu (F_n - F_CL) above (needs --mu > 0)")
+        ->default_str("0 (plain Coulomb)");
+    auto* rate = app.add_option("--rate", p.rate,
+                   "rate control: the shear rate, units F0/(6 pi eta0 a^2) (needs --repulsion or --critical-load)")
+        ->default_str("1 without a force scale");
+    app.add_option("--stress", p.stress,
+                   "stress control: the shear stress sigma_xy, units F0/a^2; the rate is solved for at every step "
+                   "(needs --repulsion or --critical-load)")
+        ->default_str("off")
+        ->excludes(rate);
+    app.add_flag("--scale-stiffness", p.scale_stiffness,
+                 "--kn and --kt in units of 6 pi eta0 a gammadot under --rate and of sigma_xy a under --stress, so that "
+                 "overlaps keep their size across rates or stresses (the reference code's practice)");
     app.add_option("--delta", p.delta, "lubrication regularization delta (reduced gap)");
     app.add_option("--max-gap", p.max_gap, "lubrication range xi_max (reduced gap)");
     auto* dmax = app.add_option("--dmax", p.dmax, "largest displacement per step, units a")
                      ->default_str("4e-3 with implicit springs, else 5e-4; times 1e5/kn above kn = 1e5");
-    app.add_option("--dt", p.dt, "a fixed step instead of --dmax's rule, units 1/shear rate, in (0, 1]")
+    app.add_option("--dt", p.dt, "a fixed step instead of --dmax's rule, units of strain (1/shear rate), in (0, 1]")
         ->default_str("off");
     auto* integrator = app.add_option("--integrator", p.integrator,
                    "euler, pc (mid-point predictor-corrector) or implicit (Euler with linearly implicit contact springs)")

@@ -37,7 +37,8 @@ std::vector<double> observable_values(const lubdyn::Rheology& r) {
 }
 
 std::vector<std::string> column_names() {
-    std::vector<std::string> names = {"dt", "steps", "contacts", "max_overlap", "sliding_fraction"};
+    std::vector<std::string> names = {"dt",      "steps", "contacts",    "max_overlap", "sliding_fraction",
+                                      "frictional_fraction", "rate",  "shear_stress"};
     for (const auto& c : components()) {
         for (const auto& o : observable_names()) names.push_back(o + c.suffix);
     }

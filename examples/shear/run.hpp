@@ -32,7 +32,8 @@ void install_signal_handlers();
 // The parameters that decide the dynamics, as a checkpoint stores them; the physics ones must
 // match when a run resumes (unless --force), the numerical ones may change.
 inline bool is_physics_parameter(const std::string& name) {
-    for (const char* q : {"dim", "lubrication", "delta", "max_gap", "contact_law", "mu", "kn", "kt"}) {
+    for (const char* q : {"dim", "lubrication", "delta", "max_gap", "contact_law", "mu", "kn", "kt", "repulsion", "debye",
+                          "critical_load", "rate", "stress", "scale_stiffness"}) {
         if (name == q) return true;
     }
     return false;
@@ -43,6 +44,9 @@ inline std::vector<lubdyn::io::ParameterRecord> run_parameters(const Params& p, 
             {"delta", json_number(p.delta)},      {"max_gap", json_number(p.max_gap)},
             {"contact_law", contact_law},         {"mu", json_number(p.mu)},
             {"kn", json_number(p.kn)},            {"kt", json_number(contact_law == "coulomb" ? kt : 0.0)},
+            {"repulsion", json_number(p.repulsion)}, {"debye", json_number(p.debye)},
+            {"critical_load", json_number(p.critical_load)}, {"rate", json_number(p.rate)},
+            {"stress", json_number(p.stress)},    {"scale_stiffness", p.scale_stiffness ? "1" : "0"},
             {"integrator", p.integrator},         {"dmax", json_number(p.dmax)},
             {"dt", json_number(p.dt)},
             {"solver", p.solver},                 {"tolerance", json_number(p.tolerance)},
@@ -139,13 +143,16 @@ struct DriverStepControl {
 // Strain between samples of the steady averages: every/10 unless given.
 inline double sample_interval(const Params& p) { return p.sample < 0.0 ? 0.1 * p.every : p.sample; }
 
-// dt, steps, contacts, max_overlap, sliding_fraction, then every component's observables.
+// dt, steps, contacts, max_overlap, sliding_fraction, frictional_fraction, rate, shear_stress,
+// then every component's observables.
 template <class Sim>
 std::vector<double> state_values(const Sim& sim) {
     const lubdyn::StressComponents s = lubdyn::stress_of(sim);
     const auto contacts = static_cast<double>(sim.contact_count());
+    auto fraction = [&](std::size_t k) { return contacts > 0 ? static_cast<double>(k) / contacts : 0.0; };
     std::vector<double> v = {sim.last_dt(), static_cast<double>(sim.steps()), contacts, sim.max_overlap(),
-                             contacts > 0 ? static_cast<double>(sim.sliding_count()) / contacts : 0.0};
+                             fraction(sim.sliding_count()), fraction(sim.frictional_count()), sim.rate(),
+                             lubdyn::ShearFlow::stress_of(lubdyn::rheology(s.total(), Sim::dim).eta_r, sim.rate())};
     for (const auto& c : components()) {
         const auto o = observable_values(lubdyn::rheology(c.of(s), Sim::dim));
         v.insert(v.end(), o.begin(), o.end());
@@ -242,6 +249,12 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     param("mu", json_number(p.mu), "-");
     param("kn", json_number(p.kn), "k0 = 6 pi eta0 a gammadot");
     param("kt", json_number(contact_law == "coulomb" ? kt : std::nan("")), "k0");
+    param("repulsion", json_number(p.repulsion), "F0/a");
+    param("debye", json_number(p.debye), "reduced gap");
+    param("critical_load", json_number(p.critical_load), "F0");
+    param("rate", json_number(p.rate > 0.0 ? p.rate : std::nan("")), "F0/(6 pi eta0 a^2)");
+    param("stress", json_number(p.stress > 0.0 ? p.stress : std::nan("")), "F0/a^2");
+    param("scale_stiffness", p.scale_stiffness ? "true" : "false", "-");
     param("delta", json_number(p.delta), "reduced gap");
     param("max_gap", json_number(p.max_gap), "reduced gap");
     param("lubrication", json_string(p.lubrication), "-");
@@ -260,8 +273,14 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     param("solver", json_string(p.solver), "-");
     param("tolerance", json_number(p.solver == "direct" ? std::nan("") : p.tolerance), "relative residual");
     param("skin", json_number(p.skin), "a", true);
-    j << "  },\n  \"units\": {\"length\": \"a (small radius)\", \"time\": \"1/gammadot\", \"stress\": \"eta0 gammadot\", "
-         "\"force\": \"F0 = 6 pi eta0 a^2 gammadot\"},\n";
+    if (has_force_scale(p)) {
+        j << "  },\n  \"units\": {\"length\": \"a (small radius)\", \"time\": \"6 pi eta0 a^2/F0\", \"strain\": \"-\", "
+             "\"stress\": \"eta0 gammadot (eta_r, N1, ...); shear_stress in F0/a^2\", \"rate\": \"F0/(6 pi eta0 a^2)\", "
+             "\"force\": \"F0 (the repulsion's F_R0 a or the critical load)\"},\n";
+    } else {
+        j << "  },\n  \"units\": {\"length\": \"a (small radius)\", \"time\": \"1/gammadot\", \"stress\": \"eta0 gammadot\", "
+             "\"force\": \"F0 = 6 pi eta0 a^2 gammadot\"},\n";
+    }
     j << "  \"wall_time_s\": " << json_number(wall) << ",\n  \"steps\": " << run_steps << ",\n  \"total_steps\": " << sim.steps()
       << ",\n  \"final_strain\": " << json_number(sim.strain()) << ",\n  \"time\": " << json_number(sim.time())
       << ",\n  \"neighbor_builds\": " << sim.neighbor_builds()
@@ -306,7 +325,7 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law, 
     // signal) adds no row for its start.
     const bool start_row = !p.append || std::abs(start / p.every - std::round(start / p.every)) * p.every <= tolerance;
     if (start_row) write_row(csv, sim.strain(), sim.time(), now);
-    const std::size_t overlap_column = 3, eta_r_column = 5;  // dt, steps, contacts, max_overlap, sliding_fraction
+    const std::size_t overlap_column = 3, eta_r_column = 8;  // after the state_values columns before it
     // The model assumes small overlaps; say so once when one passes 10 % of a radius.
     bool overlap_warned = false;
     auto check_overlap = [&] {
@@ -469,6 +488,24 @@ int run(const Params& p) {
     require_positive("strain", p.strain);
     require_parameter(p.threads >= 1, "threads", p.threads, ">= 1");
     const double kt = p.kt < 0.0 ? 0.5 * p.kn : p.kt;
+    require_non_negative("repulsion", p.repulsion);
+    require_non_negative("critical-load", p.critical_load);
+    require_non_negative("rate", p.rate);
+    require_non_negative("stress", p.stress);
+    if (has_force_scale(p)) {
+        require_parameter(p.rate > 0.0 || p.stress > 0.0, "rate", p.rate,
+                          "> 0, or --stress > 0, with --repulsion or --critical-load (the rate is a variable)");
+    } else {
+        require_parameter(p.rate == 0.0 && p.stress == 0.0, p.stress > 0.0 ? "stress" : "rate", std::max(p.rate, p.stress),
+                          "unset without --repulsion or --critical-load (without a force scale the rheology does not "
+                          "depend on the rate)");
+        require_parameter(!p.scale_stiffness, "scale-stiffness", "given", "only with --repulsion or --critical-load");
+    }
+    if (p.critical_load > 0.0) require_parameter(p.mu > 0.0, "critical-load", p.critical_load, "0 with --mu 0 (no friction to switch)");
+    // --scale-stiffness: k in units of 6πη₀aγ̇ (rate) or σ_xy a (stress), in F₀/a for the laws.
+    const double stiffness_unit = p.scale_stiffness ? (p.stress > 0.0 ? p.stress : p.rate) : 1.0;
+    const ShearFlow flow = p.stress > 0.0 ? ShearFlow::imposed_stress(p.stress) : ShearFlow::imposed_rate(p.rate > 0.0 ? p.rate : 1.0);
+    const ExponentialRepulsion repulsion{.amplitude = p.repulsion, .debye_length = p.debye};
     const Lubrication<Model> lub{.delta = p.delta, .max_gap = p.max_gap};
     const DriverStepControl control{.adaptive = {.d_max = p.dmax}, .fixed_dt = p.dt};
     const std::string source = !p.checkpoint.empty() ? p.checkpoint : (!p.config.empty() ? p.config : "generated");
@@ -485,7 +522,7 @@ int run(const Params& p) {
             return drive(sim, p, kt, name, start);
         };
         Simulation sim(std::move(config), lub, contact, scheme, control, SelectedSolver(solver_options(p)),
-                       SimulationOptions{.skin = p.skin});
+                       SimulationOptions{.skin = p.skin, .flow = flow}, repulsion);
         return continue_run(sim);
     };
     auto with_scheme = [&](auto contact, const char* name) {
@@ -493,8 +530,11 @@ int run(const Params& p) {
         if (p.integrator == "implicit") return go(contact, LinearlyImplicitEuler{}, name);
         return go(contact, Euler{}, name);
     };
-    if (p.mu > 0.0) return with_scheme(Coulomb{.kn = p.kn, .kt = kt, .mu = p.mu}, "coulomb");
-    return with_scheme(Frictionless{.kn = p.kn}, "frictionless");
+    const double kn = stiffness_unit * p.kn;
+    if (p.mu > 0.0) {
+        return with_scheme(Coulomb{.kn = kn, .kt = stiffness_unit * kt, .mu = p.mu, .critical_load = p.critical_load}, "coulomb");
+    }
+    return with_scheme(Frictionless{.kn = kn}, "frictionless");
 }
 
 }  // namespace shear

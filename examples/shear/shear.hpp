@@ -7,7 +7,8 @@
 
 namespace shear {
 
-/// Everything a run needs; units as in docs/parameters.md (lengths a, time 1/γ̇, stiffness k₀).
+/// Everything a run needs; units as in docs/parameters.md (lengths a, time 1/γ̇, stiffness k₀;
+/// with a force scale F₀ as in docs/thickening.md).
 struct Params {
     int dim = 3;
     std::size_t n = 150;
@@ -17,6 +18,13 @@ struct Params {
     double mu = 1.0;
     double kn = 1e5;
     double kt = -1.0;  // < 0: kn/2
+    // Rate-dependent forces (MODEL.md section 9): either makes F₀ the unit of force.
+    double repulsion = 0.0;      // F_R⁰ of the exponential repulsion (units F₀/a); 0: none
+    double debye = 0.02;         // its Debye length λ (reduced gap)
+    double critical_load = 0.0;  // F_CL (units F₀); 0: plain Coulomb friction
+    double rate = 0.0;           // > 0: rate control at this γ̇ (units F₀/(6πη₀a²))
+    double stress = 0.0;         // > 0: stress control at this σ_xy (units F₀/a²)
+    bool scale_stiffness = false;  // kn, kt in units of 6πη₀aγ̇ (rate) or σ_xy a (stress)
     double delta = 1e-3;
     double max_gap = 0.5;
     double dmax = 5e-4;  // the command line's default depends on the integrator (parse_options)
@@ -48,6 +56,10 @@ struct Params {
 /// reference code's 5×10⁻⁴ otherwise.
 constexpr double implicit_default_dmax = 4e-3;
 constexpr double explicit_default_dmax = 5e-4;
+
+/// Whether the run has a force scale F₀ (a repulsion or a critical load), so that its rate is
+/// a variable.
+inline bool has_force_scale(const Params& p) { return p.repulsion > 0.0 || p.critical_load > 0.0; }
 
 /// Runs the simulation for one dimension and lubrication model; returns the exit code.
 template <int D, class Model>

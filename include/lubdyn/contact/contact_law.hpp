@@ -1,6 +1,6 @@
 /// \file
-/// \brief Contact laws as policies: frictionless springs and Coulomb friction (MODEL.md
-/// section 4), with the contract stated as a concept.
+/// \brief Contact laws as policies: frictionless springs and Coulomb friction, with or without
+/// a critical load (MODEL.md sections 4 and 9), with the contract stated as a concept.
 #pragma once
 
 #include <lubdyn/contact/contact_stiffness.hpp>
@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <concepts>
 
 namespace lubdyn {
@@ -59,9 +60,14 @@ struct Frictionless {
 };
 
 /// \brief Normal spring plus a tangential spring k_t ā ξ_t on the tangential displacement at
-/// the contact point, bounded by |F_t| ≤ μ F_n (the contact slides and ξ_t is rescaled onto
-/// the bound). ξ_t is the displacement of j's contact point relative to i's; the spring pulls
-/// i along it.
+/// the contact point, bounded by |F_t| ≤ μ (F_n − F_CL) (the contact slides and ξ_t is rescaled
+/// onto the bound). ξ_t is the displacement of j's contact point relative to i's; the spring
+/// pulls i along it.
+///
+/// With a critical load F_CL > 0 (MODEL.md section 9) a contact whose normal spring force F_n is
+/// at most F_CL is frictionless and its stretch is reset; F_CL = 0 is plain Coulomb friction.
+/// Forces and F_CL share one unit: F₀ = 6πη₀a²γ̇ in a rate-independent run, the force scale
+/// otherwise (stiffnesses in F₀/a).
 struct Coulomb {
     struct State {
         Vec3 xi = Vec3::Zero();  ///< tangential spring stretch ξ_t (units a)
@@ -69,14 +75,16 @@ struct Coulomb {
     };
     static constexpr bool tracks_history = true;
 
-    double kn = 1e5;  ///< normal stiffness, units k₀
+    double kn = 1e5;  ///< normal stiffness, units k₀ = F₀/a
     double kt = 5e4;  ///< tangential stiffness, units k₀
     double mu = 1.0;  ///< friction coefficient
+    double critical_load = 0.0;  ///< F_CL, units F₀; friction acts only above it
 
     void validate() const {
         require_positive("kn", kn);
         require_positive("kt", kt);
         require_non_negative("mu", mu);
+        require_non_negative("critical_load", critical_load);
     }
     /// With μ = 0 the stretch is held at zero: the contact is frictionless.
     bool has_tangential_spring() const { return mu > 0.0; }
@@ -87,35 +95,45 @@ struct Coulomb {
     }
 
     /// A contact sticks while its stretch is inside the Coulomb bound; one on the bound
-    /// slides freely along its stretch, keeping |F_t| = μ F_n, while sliding across it turns
-    /// the force with stiffness k_t ā.
+    /// slides freely along its stretch, keeping |F_t| = μ (F_n − F_CL), while sliding across it
+    /// turns the force with stiffness k_t ā. A contact at or below the critical load has no
+    /// tangential spring.
     ContactStiffness stiffness(const PairGeometry& g, const State& s) const {
         const double abar = 0.5 * (g.ai + g.aj);
-        if (!has_tangential_spring()) return {kn * abar, 0.0};
+        if (!frictional(g)) return {kn * abar, 0.0};
         return {kn * abar, kt * abar, slides(g, s) ? Vec3(s.xi.normalized()) : Vec3(Vec3::Zero())};
+    }
+
+    /// Whether the contact carries friction: μ > 0 and F_n above the critical load.
+    bool frictional(const PairGeometry& g) const {
+        return has_tangential_spring() && kn * 0.5 * (g.ai + g.aj) * (-g.gap) > critical_load;
     }
 
     /// Whether the contact's tangential force is on the Coulomb bound (it slides); a stretch of
     /// zero length does not slide.
     bool slides(const PairGeometry& g, const State& s) const {
         const double length = s.xi.norm();
-        return has_tangential_spring() && length > 0.0 && length >= (1.0 - 1e-9) * sliding_stretch(g);
+        return frictional(g) && length > 0.0 && length >= (1.0 - 1e-9) * sliding_stretch(g);
     }
 
     State next_state(const PairGeometry& g, const State& s, const Vec3& slide) const {
+        if (!frictional(g)) return {};  // below the critical load the stretch is reset
         // Keep the stretch in the new tangent plane with its length (the pair rotates).
         Vec3 xi = s.xi + slide;
         const double length = xi.norm();
         xi -= xi.dot(g.n) * g.n;
         if (const double in_plane = xi.norm(); in_plane > 0.0) xi *= length / in_plane;
-        // Coulomb bound: slide onto |k_t ā ξ| = μ k_n ā δ_n.
+        // Coulomb bound: slide onto |k_t ā ξ| = μ (k_n ā δ_n − F_CL).
         const double bound = sliding_stretch(g);
         if (const double l = xi.norm(); l > bound) xi *= bound / l;
         return {xi};
     }
 
-    /// The stretch |ξ_t| at the Coulomb bound, μ k_n δ_n / k_t (units a).
-    double sliding_stretch(const PairGeometry& g) const { return mu * kn * (-g.gap) / kt; }
+    /// The stretch |ξ_t| at the Coulomb bound, μ (k_n ā δ_n − F_CL) / (k_t ā) (units a), 0 at
+    /// or below the critical load.
+    double sliding_stretch(const PairGeometry& g) const {
+        return std::max(0.0, mu * kn * (-g.gap) / kt - mu * critical_load / (kt * 0.5 * (g.ai + g.aj)));
+    }
 };
 
 static_assert(ContactLaw<Frictionless>);

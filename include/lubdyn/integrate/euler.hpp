@@ -19,7 +19,7 @@ struct Euler : ExplicitSprings {
         const double dt = step_length(control, motion, max_dt);
         StepOutcome<System> out{start, {}, dt};
         sys.advance(out.state, motion, dt, start.contacts);
-        out.solution = sys.solve(out.state, 0.0);
+        out.solution = sys.solve(out.state, 0.0, at_start.rate);
         return out;
     }
 };

@@ -37,7 +37,7 @@ struct LinearlyImplicitEuler {
         const double dt = std::min({wanted, h, max_dt});
         StepOutcome<System> out{start, {}, dt};
         sys.advance(out.state, motion, dt, start.contacts);
-        out.solution = sys.solve(out.state, std::min(wanted, max_growth * h));
+        out.solution = sys.solve(out.state, std::min(wanted, max_growth * h), at_start.rate);
         return out;
     }
 };

@@ -20,7 +20,7 @@ struct PredictorCorrector : ExplicitSprings {
         const double dt = step_length(control, motion, max_dt);
         StepOutcome<System> out{start, {}, dt};
         sys.advance(out.state, motion, 0.5 * dt, start.contacts);
-        auto mid = sys.motion(out.state, sys.solve(out.state, 0.0));
+        auto mid = sys.motion(out.state, sys.solve(out.state, 0.0, at_start.rate));
         // Move from x₀ with the mid-point velocities; the affine part is u∞ at the unwrapped
         // mid-point, u∞(x₀) + (y½ − y₀) e_x.
         const auto& box = start.config.box;
@@ -31,7 +31,7 @@ struct PredictorCorrector : ExplicitSprings {
         }
         out.state = start;
         sys.advance(out.state, mid, dt, start.contacts, &motion);
-        out.solution = sys.solve(out.state, 0.0);
+        out.solution = sys.solve(out.state, 0.0, at_start.rate);
         return out;
     }
 };

@@ -1,16 +1,19 @@
 /// \file
 /// \brief The system a scheme integrates: a state of the sheared suspension, and the one type
 /// that owns the pair list, the velocity solver and the forces and answers "velocities and
-/// forces of this state, with implicit step τ" (MODEL.md sections 2, 4 and 6).
+/// forces of this state, with implicit step τ" (MODEL.md sections 2, 4, 6 and 9).
 #pragma once
 
 #include <lubdyn/contact/contact_history.hpp>
 #include <lubdyn/contact/contact_law.hpp>
 #include <lubdyn/contact/contact_stiffness.hpp>
 #include <lubdyn/core/timing.hpp>
+#include <lubdyn/forces/pair_force.hpp>
 #include <lubdyn/init/particles.hpp>
 #include <lubdyn/neighbors/pair_list.hpp>
+#include <lubdyn/simulation/shear_flow.hpp>
 #include <lubdyn/solver/velocity_solver.hpp>
+#include <lubdyn/stress/stress.hpp>
 
 #include <algorithm>
 #include <string>
@@ -21,6 +24,7 @@ namespace lubdyn {
 /// \brief Parameters of a simulation that are not the physics.
 struct SimulationOptions {
     double skin = 0.3;  ///< neighbour-list skin, units a
+    ShearFlow flow{};   ///< the controlled quantity; by default rate 1, the rate-independent model
 };
 
 /// \brief What a step changes: the configuration (positions wrapped into the box, the box's
@@ -32,18 +36,23 @@ struct ShearState {
     ContactHistory<ContactState> contacts;
 };
 
-/// \brief The velocities of a state and the spring forces they balance.
+/// \brief The velocities of a state, its rate and the particle forces they balance.
 ///
-/// V = U − U∞ (`dofs` per particle) solves (R_FU + τ K_C) V = R_FE:E∞ + F_C(x) − τ K_C U∞:
-/// with τ = 0 the springs are explicit, R_FU V = R_FE:E∞ + F_C(x); with τ > 0 they are linearly
-/// implicit over a step τ (MODEL.md section 6), and `f_contact` is the springs' force at the end
-/// of that step, F_C(x) − τ K_C U, which R_FU V_C balances. `springs` holds each touching pair's
-/// part of it (the force on i), for the stress; empty with τ = 0, where the law's force is used.
+/// In section 1's units (strain for time, forces in 6πη₀a²γ̇, so that the laws' forces F in F₀
+/// read F/γ̇; ShearFlow), V = U − U∞ (`dofs` per particle) solves
+/// (R_FU + τ K_C/γ̇) V = R_FE:E∞ + (F_C(x) + F_P(x))/γ̇ − τ K_C U∞/γ̇, F_P the pair forces beside
+/// the contacts: with τ = 0 the springs are explicit; with τ > 0 they are linearly implicit over
+/// a step τ of strain (MODEL.md section 6), and `f_contact` holds the springs' force at the end
+/// of that step, F_C(x) − τ K_C U, with F_P, which R_FU V_C balances. `springs` holds each
+/// touching pair's spring part of it (the force on i), for the stress; empty with τ = 0, where
+/// the law's force is used.
 struct ShearSolution {
     Eigen::VectorXd v;
     Eigen::VectorXd f_contact;
     ContactHistory<ContactForce> springs;
-    double tau = 0.0;           ///< the implicit step of the springs (units 1/γ̇); 0: explicit
+    double tau = 0.0;       ///< the implicit step of the springs in strain, τ_t γ̇; 0: explicit
+    double tau_time = 0.0;  ///< the same step in time, τ_t (units 1/γ̇ without a force scale)
+    double rate = 1.0;      ///< γ̇ (units F₀/(6πη₀a²); 1 without a force scale)
     std::uint64_t assembly = 0;  ///< which assembly of the system's R_FU it was solved with
 };
 
@@ -60,14 +69,16 @@ struct ShearMotion {
     }
 };
 
-/// \brief A sheared suspension of spheres: lubrication model M, contact law C, linear solver S.
+/// \brief A sheared suspension of spheres: lubrication model M, contact law C, linear solver S,
+/// pair force P beside the contacts (none by default), under the flow control of its options.
 ///
 /// It owns what is a function of a state but not part of it: the pair list (kept for the state
-/// last attached or advanced), the assembled and factorized R_FU, and the force terms. Schemes
-/// ask it to `solve` a state for its velocities with an implicit step τ, to turn a solution into
-/// a `motion`, and to `advance` a state by a motion; they never touch its members. Units:
-/// lengths a, time 1/γ̇, velocities aγ̇, forces F₀ = 6πη₀a²γ̇.
-template <int D, LubricationModel M, ContactLaw C, LinearSolver S = DefaultLinearSolver>
+/// last attached or advanced; it covers the larger of the lubrication and the pair-force
+/// ranges), the assembled and factorized R_FU, the forces and the flow control. Schemes ask it
+/// to `solve` a state for its velocities with an implicit step τ, to turn a solution into a
+/// `motion`, and to `advance` a state by a motion; they never touch its members. Units: lengths
+/// a, strain for time, velocities aγ̇, forces 6πη₀a²γ̇; the laws' parameters in F₀ (ShearFlow).
+template <int D, LubricationModel M, ContactLaw C, LinearSolver S = DefaultLinearSolver, PairForce P = NoPairForce>
 class ShearSystem {
 public:
     static constexpr int dim = D;
@@ -79,11 +90,14 @@ public:
     using Solution = ShearSolution;
     using Motion = ShearMotion;
     using Solver = VelocitySolver<D, M, S, TorqueFreeContactLaw<C>>;
+    using PairForceType = P;
 
-    ShearSystem(Lubrication<M> lubrication, C contact, S solver = S{}, SimulationOptions options = {})
-        : contact_(contact), pairs_({.max_gap = lubrication.range(), .skin = options.skin}),
+    ShearSystem(Lubrication<M> lubrication, C contact, S solver = S{}, SimulationOptions options = {}, P pair_force = {})
+        : contact_(contact), pair_force_(pair_force), flow_(options.flow),
+          pairs_({.max_gap = std::max(lubrication.range(), pair_force.range()), .skin = options.skin}),
           solver_(lubrication, std::move(solver)) {
         contact_.validate();
+        pair_force_.validate();
     }
 
     /// \brief Wraps a configuration into its box, checks it and builds its pair list; every
@@ -151,28 +165,59 @@ public:
     }
 
     /// \brief The velocities of state `s` (whose pair list is the system's) with the springs
-    /// linearly implicit over a step `tau` (0: explicit).
-    /// \throws NumericalError if R_FU (+ τ K_C) is not positive definite or V is not finite.
-    Solution solve(const State& s, double tau) {
+    /// linearly implicit over a step of strain `tau` (0: explicit), planned at rate
+    /// `planned_rate`: the step in time, τ/planned_rate, is the one solved for, so that under
+    /// stress control the velocities stay linear in the rate (MODEL.md section 9). Under rate
+    /// control pass the rate, or 1 with the step in time (a restart).
+    /// \throws NumericalError if R_FU (+ τ K_C) is not positive definite, V is not finite, or
+    /// no positive rate carries an imposed stress.
+    Solution solve(const State& s, double tau, double planned_rate) {
         Solution sol;
-        sol.tau = tau;
+        sol.tau_time = tau / planned_rate;
         const std::size_t n = s.config.particles.size();
+        // The springs' forces in the state and the pair forces, units F₀ (γ̇ scales them).
+        Eigen::VectorXd forces = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n * dofs));
+        std::vector<Spring> springs;
         {
             ScopedTimer t(contact_time_);
-            sol.f_contact.setZero(static_cast<Eigen::Index>(n * dofs));
-            for_each_touching(s, [&](std::size_t, const Pair& p, const PairGeometry& g) {
-                add_pair_force(sol.f_contact, p, g, contact_.force(g, state_of(s, p)));
+            for_each_touching(s, [&](std::size_t k, const Pair& p, const PairGeometry& g) {
+                const ContactState c = state_of(s, p);
+                const ContactForce f = contact_.force(g, c);
+                add_pair_force(forces, p, g, f);
+                if (sol.tau_time > 0.0) {
+                    springs.push_back({k, g, f, sol.tau_time * contact_stiffness_matrix(g, contact_.stiffness(g, c))});
+                }
+            });
+            for_each_pair_force(s, [&](const Pair& p, const Vec3& f) {
+                add(forces, p.i, f, Vec3::Zero());
+                add(forces, p.j, -f, Vec3::Zero());
             });
         }
-        if (tau > 0.0) {
-            solver_.assemble(s.config.box, positions(s), radii(s), pairs_.pairs());  // R_FU waits for the split
-            solve_implicit(s, sol);
+        if (sol.tau_time > 0.0) {
+            assemble_implicit(s, springs);
         } else {
             solver_.update(s.config.box, positions(s), radii(s), pairs_.pairs());
-            Eigen::MatrixXd rhs = solver_.strain_force() + sol.f_contact;
-            solver_.solve(rhs);
-            sol.v = rhs.col(0);
         }
+        // Rate control: one right-hand side. Stress control: the flow's and the forces' apart.
+        const bool split = flow_.stress_controlled();
+        Eigen::MatrixXd x(forces.size(), split ? 2 : 1);
+        {
+            Eigen::VectorXd driven = split ? Eigen::VectorXd(Eigen::VectorXd::Zero(forces.size()))
+                                           : Eigen::VectorXd(forces / flow_.imposed_rate());
+            for (const Spring& sp : springs) add_pair_vector(driven, pairs_.pairs()[sp.k], -sp.tauK * imposed_pair_velocity<D>(sp.g));
+            x.col(0) = solver_.strain_force() + driven;
+            if (split) x.col(1) = forces;
+        }
+        if (sol.tau_time > 0.0) {
+            solver_.solve_augmented(x);
+        } else {
+            solver_.solve(x);
+        }
+        sol.rate = split ? rate_of_split(s, x, springs) : flow_.imposed_rate();
+        sol.v = split ? Eigen::VectorXd(x.col(0) + x.col(1) / sol.rate) : Eigen::VectorXd(x.col(0));
+        sol.tau = sol.tau_time * sol.rate;
+        sol.f_contact = forces / sol.rate;
+        sol.springs = end_of_step_springs(springs, sol.v, 1.0 / sol.rate, &sol.f_contact);
         sol.assembly = ++assemblies_;
         require_finite(s, sol.v, "velocities");
         return sol;
@@ -268,17 +313,26 @@ public:
         return ContactState{};
     }
 
-    /// \brief The spring force on i of a touching pair that a solution's velocities balance:
-    /// the law's force in the pair's state, and with implicit springs its change over the step.
+    /// \brief The spring force on i of a touching pair that a solution's velocities balance
+    /// (units 6πη₀a²γ̇): the law's force in the pair's state, and with implicit springs its
+    /// change over the step.
     ContactForce spring_force(const State& s, const Solution& sol, const Pair& p, const PairGeometry& g) const {
         if (const ContactForce* f = sol.springs.find(p)) return *f;
-        return contact_.force(g, state_of(s, p));
+        return scaled(contact_.force(g, state_of(s, p)), 1.0 / sol.rate);
+    }
+
+    /// \brief The pair force beside the contacts on i of a pair, at a solution's rate (units
+    /// 6πη₀a²γ̇).
+    Vec3 pair_force(const Solution& sol, const PairGeometry& g) const {
+        return -pair_force_.magnitude(g) / sol.rate * g.n;
     }
 
     std::span<const Pair> pairs() const { return pairs_.pairs(); }
     std::size_t neighbor_builds() const { return pairs_.builds(); }
     const Lubrication<M>& lubrication() const { return solver_.lubrication(); }
     const C& contact_law() const { return contact_; }
+    const P& pair_force_law() const { return pair_force_; }
+    const ShearFlow& flow() const { return flow_; }
     const Solver& velocity_solver() const { return solver_; }
     /// \brief Where the solves so far spent their time.
     PhaseTimes times() const {
@@ -298,28 +352,32 @@ private:
         }
     }
 
-    // Linearly implicit springs over τ = sol.tau: V from R_FU + τ K_C, and F_C becomes the
-    // spring force at the end of the step, F_C(x) − τ K_C U, so that R_FU V_C = F_C with
-    // V_C = V − V_H (the implicit term is a contact force). Each pair's part is kept for the stress.
-    void solve_implicit(const State& s, Solution& sol) {
-        struct Spring {
-            std::size_t k;  // index in the pair list and R_FU's pattern
-            PairGeometry g;
-            ContactForce f;  // the law's force in the pair's state
-            PairMatrix tauK;
-        };
-        std::vector<Spring> springs;
-        Eigen::VectorXd rhs_contact = sol.f_contact;  // F_C − τ K_C U∞
-        {
-            ScopedTimer t(contact_time_);
-            for_each_touching(s, [&](std::size_t k, const Pair& p, const PairGeometry& g) {
-                const ContactState c = state_of(s, p);
-                const PairMatrix tauK = sol.tau * contact_stiffness_matrix(g, contact_.stiffness(g, c));
-                add_pair_vector(rhs_contact, p, -tauK * imposed_pair_velocity<D>(g));
-                springs.push_back({k, g, contact_.force(g, c), tauK});
-            });
+    // A touching pair's spring for linearly implicit contacts: its index in the pair list and
+    // R_FU's pattern, its geometry, the law's force in its state (units F₀), and τ_t K_C.
+    struct Spring {
+        std::size_t k;
+        PairGeometry g;
+        ContactForce f;
+        PairMatrix tauK;
+    };
+
+    // Calls `f(pair, force on i)` for every pair the pair force acts on (units F₀).
+    template <class F>
+    void for_each_pair_force(const State& s, F&& f) const {
+        if constexpr (P::present) {
+            if (!(pair_force_.range() > 0.0)) return;
+            for (const Pair& p : pairs_.pairs()) {
+                const PairGeometry g = pair_geometry(s.config.box, positions(s), radii(s), p);
+                if (const double m = pair_force_.magnitude(g); m != 0.0) f(p, Vec3(-m * g.n));
+            }
         }
+    }
+
+    // R_FU + τ_t K_C: the springs' stiffness joins R_FU's blocks (MODEL.md section 6); R_FU's
+    // own factorization waits for the split.
+    void assemble_implicit(const State& s, const std::vector<Spring>& springs) {
         const auto pairs = pairs_.pairs();
+        solver_.assemble(s.config.box, positions(s), radii(s), pairs);
         solver_.update_augmented(s.config.box, positions(s), radii(s), pairs, [&](ResistanceMatrix<D>& A) {
             for (const Spring& sp : springs) {
                 A.add_diagonal(pairs[sp.k].i, restrict_block<D>(sp.tauK.template topLeftCorner<6, 6>()));
@@ -327,19 +385,52 @@ private:
                 A.add_pair(sp.k, restrict_block<D>(sp.tauK.template topRightCorner<6, 6>()));
             }
         });
-        Eigen::MatrixXd v = solver_.strain_force() + rhs_contact;
-        solver_.solve_augmented(v);
-        sol.v = v.col(0);
+    }
+
+    // The implicit springs' forces at the end of the step for velocities v, the laws' forces
+    // scaled by `scale` (1/γ̇): φF − τ_t K_C U, added to `total` where given.
+    ContactHistory<ContactForce> end_of_step_springs(const std::vector<Spring>& springs, const Eigen::VectorXd& v,
+                                                     double scale, Eigen::VectorXd* total) const {
         ScopedTimer t(contact_time_);
+        ContactHistory<ContactForce> out;
+        const auto pairs = pairs_.pairs();
         for (const Spring& sp : springs) {
             const Pair& p = pairs[sp.k];
             const PairVector df =
-                -sp.tauK * (imposed_pair_velocity<D>(sp.g) + pair_velocity_relative_to_flow<D>(sol.v, p.i, p.j));
-            add_pair_vector(sol.f_contact, p, df);
+                -sp.tauK * (imposed_pair_velocity<D>(sp.g) + pair_velocity_relative_to_flow<D>(v, p.i, p.j));
+            if (total) add_pair_vector(*total, p, df);
             const Vec3 dfn = df.head<3>().dot(sp.g.n) * sp.g.n;
-            sol.springs.push_back(p, {sp.f.normal + dfn, sp.f.tangential + df.head<3>() - dfn});
+            const ContactForce f = scaled(sp.f, scale);
+            out.push_back(p, {f.normal + dfn, f.tangential + df.head<3>() - dfn});
         }
+        return out;
     }
+
+    // Stress control: the shear stress of the solution is affine in 1/γ̇, s_H + s_C/γ̇ (units
+    // η₀γ̇), with the flow's solution x.col(0) and the forces' x.col(1); measured at 1/γ̇ = 0
+    // and 1, it gives the rate that carries the imposed stress.
+    double rate_of_split(const State& s, const Eigen::MatrixXd& x, const std::vector<Spring>& springs) const {
+        auto stress_at = [&](double scale) {
+            const Eigen::VectorXd v = x.col(0) + scale * x.col(1);
+            const ContactHistory<ContactForce> ends = end_of_step_springs(springs, v, scale, nullptr);
+            auto contact_force = [&](const Pair& p, const PairGeometry& g) {
+                if (const ContactForce* f = ends.find(p)) return *f;
+                return scaled(contact_.force(g, state_of(s, p)), scale);
+            };
+            auto pair_force = [&](const Pair&, const PairGeometry& g) -> Vec3 { return -scale * pair_force_.magnitude(g) * g.n; };
+            if constexpr (P::present) {
+                return shear_stress(solver_.lubrication(), s.config.box, positions(s), radii(s), pairs_.pairs(), v,
+                                    contact_force, pair_force);
+            } else {
+                return shear_stress(solver_.lubrication(), s.config.box, positions(s), radii(s), pairs_.pairs(), v,
+                                    contact_force, NoPairForces{});
+            }
+        };
+        const double s_hydro = stress_at(0.0);
+        return flow_.rate(s_hydro, stress_at(1.0) - s_hydro);
+    }
+
+    static ContactForce scaled(const ContactForce& f, double scale) { return {scale * f.normal, scale * f.tangential}; }
 
     // A contact force on i (and its reaction on j) with its torques about both centres.
     static void add_pair_force(Eigen::VectorXd& f, const Pair& p, const PairGeometry& g, const ContactForce& c) {
@@ -362,6 +453,8 @@ private:
     }
 
     C contact_;
+    P pair_force_;
+    ShearFlow flow_;
     PairList<D> pairs_;
     mutable Solver solver_;  // the split V_H solves on demand
     std::uint64_t assemblies_ = 0;  // counts pair-list rebuilds and solves, so a solution knows its R_FU

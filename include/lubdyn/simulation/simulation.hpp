@@ -18,8 +18,9 @@
 
 namespace lubdyn {
 
-/// \brief Where a simulation stands in time, for restarts: its time (units 1/γ̇), the steps
-/// taken, the last step's Δt, and the step h its velocities are solved for.
+/// \brief Where a simulation stands in time, for restarts: its time (units 1/γ̇, or
+/// 6πη₀a²/F₀ with a force scale), the steps taken, the last step's Δt (strain), and the step h
+/// its velocities are solved for (in time: τ/γ̇ of linearly implicit springs).
 struct RunClock {
     double time = 0.0;
     std::size_t steps = 0;
@@ -41,27 +42,31 @@ struct RunClock {
 /// Observers (any callables taking the simulation) run after each step; the simulation itself
 /// does no I/O.
 ///
-/// Units: lengths a, time 1/γ̇ (so time and strain coincide), velocities aγ̇, forces
-/// F₀ = 6πη₀a²γ̇. Velocity vectors have `dofs` entries per particle: (U, Ω) − (U∞, Ω∞) in 3D,
-/// (U_x, U_y, Ω_z − Ω∞_z) − U∞ in 2D.
+/// Units: lengths a, velocities aγ̇, forces 6πη₀a²γ̇ and stresses η₀γ̇ at the state's rate γ̇;
+/// Δt and the steps in strain. Without a force scale γ̇ = 1 and time is strain; with one (a
+/// pair force P or a critical load; the flow control of the options, ShearFlow) the rate is a
+/// variable of each state, in F₀/(6πη₀a²), and time is in 6πη₀a²/F₀. Velocity vectors have
+/// `dofs` entries per particle: (U, Ω) − (U∞, Ω∞) in 3D, (U_x, U_y, Ω_z − Ω∞_z) − U∞ in 2D.
 template <int D, LubricationModel M, ContactLaw C, IntegrationScheme Scheme, StepControl Control,
-          LinearSolver S = DefaultLinearSolver>
+          LinearSolver S = DefaultLinearSolver, PairForce P = NoPairForce>
 class Simulation {
 public:
-    using System = ShearSystem<D, M, C, S>;
+    using System = ShearSystem<D, M, C, S, P>;
     static constexpr int dim = D;
     static constexpr int dofs = System::dofs;
     using Model = M;
     using ContactLawType = C;
     using ContactState = typename C::State;
+    using PairForceType = P;
 
     /// \throws InvalidParameter for a bad parameter or particle (non-finite position,
     /// non-positive radius), naming it.
     Simulation(Configuration<D> config, Lubrication<M> lubrication, C contact, Scheme scheme, Control control,
-               S solver = S{}, SimulationOptions options = {})
-        : system_(lubrication, contact, std::move(solver), options), scheme_(validated(scheme)),
+               S solver = S{}, SimulationOptions options = {}, P pair_force = {})
+        : system_(lubrication, contact, std::move(solver), options, pair_force), scheme_(validated(scheme)),
           control_(validated(control)), state_(system_.prepare(std::move(config))) {
-        solve(Scheme::first_tau(control_));
+        // Under stress control the first step is planned at rate 1; the next follow the rate.
+        solve(Scheme::first_tau(control_), options.flow.stress_controlled() ? 1.0 : options.flow.imposed_rate());
     }
 
     // --- the state -------------------------------------------------------------------------
@@ -92,14 +97,20 @@ public:
     const Eigen::VectorXd& contact_force() const { return solution_.f_contact; }
     /// \brief The state's solution: V, F_C and the implicit step τ they belong to.
     const ShearSolution& solution() const { return solution_; }
-    /// \brief The step h the current velocities were solved for: τ of linearly implicit springs;
-    /// with explicit springs the last step (or, before one, the longest the control allows).
+    /// \brief The step h the current velocities were solved for: τ/γ̇ of linearly implicit
+    /// springs (in time); with explicit springs the last step (or, before one, the longest the
+    /// control allows).
     double solved_dt() const {
-        if (solution_.tau > 0.0) return solution_.tau;
+        if (solution_.tau_time > 0.0) return solution_.tau_time;
         return last_dt_ > 0.0 ? last_dt_ : control_.time_step(0.0);
     }
 
     double strain() const { return state_.config.box.strain(); }
+    /// \brief The shear rate of the current state: the imposed one, or under stress control the
+    /// one that carries the imposed stress (units F₀/(6πη₀a²); 1 without a force scale).
+    double rate() const { return solution_.rate; }
+    /// \brief The controlled quantity.
+    const ShearFlow& flow() const { return system_.flow(); }
     double time() const { return time_; }
     std::size_t steps() const { return steps_; }
     /// \brief The last step's Δt (0 before the first step).
@@ -111,6 +122,7 @@ public:
 
     const Lubrication<M>& lubrication() const { return system_.lubrication(); }
     const C& contact_law() const { return system_.contact_law(); }
+    const P& pair_force_law() const { return system_.pair_force_law(); }
     const Control& step_control() const { return control_; }
     const Scheme& scheme() const { return scheme_; }
     const typename System::Solver& velocity_solver() const { return system_.velocity_solver(); }
@@ -134,6 +146,9 @@ public:
         return system_.spring_force(state_, solution_, p, g);
     }
 
+    /// \brief The pair force beside the contacts on i of a pair (units 6πη₀a²γ̇ at the state's rate).
+    Vec3 pair_force(const PairGeometry& g) const { return system_.pair_force(solution_, g); }
+
     /// \brief Number of touching pairs.
     std::size_t contact_count() const {
         std::size_t n = 0;
@@ -149,6 +164,18 @@ public:
             for_each_contact([&](const Pair&, const PairGeometry& g, const ContactState& s) { n += contact_law().slides(g, s); });
         }
         return n;
+    }
+
+    /// \brief Number of touching pairs that carry friction (all of them for a law that does not
+    /// say; with a critical load those above it).
+    std::size_t frictional_count() const {
+        if constexpr (requires(const C& law, const PairGeometry& g) { law.frictional(g); }) {
+            std::size_t n = 0;
+            for_each_contact([&](const Pair&, const PairGeometry& g, const ContactState&) { n += contact_law().frictional(g); });
+            return n;
+        } else {
+            return C::has_tangential_spring() ? contact_count() : 0;
+        }
     }
 
     /// \brief Largest overlap −h over touching pairs (units a), 0 without contacts.
@@ -168,7 +195,7 @@ public:
         requires(C::tracks_history)
     {
         state_.contacts = system_.restored_contacts(state_, states);
-        solve(solution_.tau);
+        solve(solution_.tau_time, 1.0);
     }
 
     /// \brief The clock, to store with a checkpoint.
@@ -184,7 +211,7 @@ public:
         time_ = c.time;
         steps_ = c.steps;
         last_dt_ = c.last_dt;
-        solve(Scheme::implicit_springs ? c.solved_dt : 0.0);
+        solve(Scheme::implicit_springs ? c.solved_dt : 0.0, 1.0);
     }
 
     /// \brief Rebuilds the pair list from the current positions and solves again. The state
@@ -193,7 +220,7 @@ public:
     /// with a direct solver.
     void rebuild_neighbors() {
         system_.attach(state_);
-        solve(solution_.tau);
+        solve(solution_.tau_time, 1.0);
     }
 
     // --- stepping --------------------------------------------------------------------------
@@ -211,10 +238,10 @@ public:
             system_.attach(state_);  // the pair list may have followed the trial
             throw;
         }
+        time_ += trial->dt / solution_.rate;  // the step's strain at the rate it started with
         state_ = std::move(trial->state);
         solution_ = std::move(trial->solution);
         split_ = false;
-        time_ += trial->dt;
         last_dt_ = trial->dt;
         ++steps_;
         return trial->dt;
@@ -234,8 +261,8 @@ public:
     }
 
 private:
-    template <class P>
-    static const P& validated(const P& policy) {
+    template <class Policy>
+    static const Policy& validated(const Policy& policy) {
         if constexpr (requires { policy.validate(); }) policy.validate();
         return policy;
     }
@@ -248,9 +275,10 @@ private:
         split_ = true;
     }
 
-    // Solves the committed state again (after a restart or a rebuild), with implicit step tau.
-    void solve(double tau) {
-        solution_ = system_.solve(state_, tau);
+    // Solves the committed state again (after a restart or a rebuild), with implicit step tau
+    // planned at rate planned_rate.
+    void solve(double tau, double planned_rate) {
+        solution_ = system_.solve(state_, tau, planned_rate);
         split_ = false;
     }
 
@@ -273,5 +301,9 @@ Simulation(Configuration<D>, Lubrication<M>, C, Scheme, Control, S) -> Simulatio
 template <int D, LubricationModel M, ContactLaw C, IntegrationScheme Scheme, StepControl Control, LinearSolver S>
 Simulation(Configuration<D>, Lubrication<M>, C, Scheme, Control, S, SimulationOptions)
     -> Simulation<D, M, C, Scheme, Control, S>;
+template <int D, LubricationModel M, ContactLaw C, IntegrationScheme Scheme, StepControl Control, LinearSolver S,
+          PairForce P>
+Simulation(Configuration<D>, Lubrication<M>, C, Scheme, Control, S, SimulationOptions, P)
+    -> Simulation<D, M, C, Scheme, Control, S, P>;
 
 }  // namespace lubdyn

@@ -31,23 +31,36 @@ inline double compression_angle(const Vec3& n) {
 }
 
 /// \brief F̄ and Ñ₁ of every lubricated or touching pair of a state, with the total pair force
-/// (lubrication for V_H + V_C and E∞, plus the contact spring) as in the reduced stress σ̃.
-template <int D, LubricationModel M, class ContactForceOf>
+/// (lubrication for V_H + V_C and E∞, plus the contact spring and the pair force beside the
+/// contacts, `pair_force(pair, geometry)`, none by default) as in the reduced stress σ̃; a pair
+/// beyond lubrication range counts where its pair force acts.
+template <int D, LubricationModel M, class ContactForceOf, class PairForceOf = NoPairForces>
 std::vector<PairNormalForce> pair_normal_forces(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box,
                                                 std::span<const Vec3> positions, std::span<const double> radii,
                                                 std::span<const Pair> pairs, const Eigen::VectorXd& velocity,
-                                                ContactForceOf&& contact_force) {
+                                                ContactForceOf&& contact_force, PairForceOf&& pair_force = {}) {
     const Mat3 E = shear_rate_of_strain();
     const double scale = 6.0 * std::numbers::pi / box.volume();
     std::vector<PairNormalForce> out;
-    for_each_lubricated_pair(lub, box, positions, radii, pairs,
-                             [&](std::size_t k, const PairGeometry& g, const PairLubrication<M>& op) {
-        Vec3 f = op.force(0, pair_motion<D>(velocity, pairs[k]), E).template head<3>();
-        if (g.in_contact()) f += contact_force(pairs[k], g).total();
+    auto add = [&](const Pair& p, const PairGeometry& g, const Vec3& f) {
         const double fbar = -f.dot(g.n);
         const double n1 = -scale * g.distance * fbar * (g.n.x() * g.n.x() - g.n.y() * g.n.y());
-        out.push_back({pairs[k], g.r, fbar, n1, compression_angle(g.n)});
+        out.push_back({p, g.r, fbar, n1, compression_angle(g.n)});
+    };
+    for_each_lubricated_pair(lub, box, positions, radii, pairs,
+                             [&](std::size_t k, const PairGeometry& g, const PairLubrication<M>& op) {
+        Vec3 f = op.force(0, pair_motion<D>(velocity, pairs[k]), E).template head<3>() + pair_force(pairs[k], g);
+        if (g.in_contact()) f += contact_force(pairs[k], g).total();
+        add(pairs[k], g, f);
     });
+    if constexpr (!std::is_same_v<std::decay_t<PairForceOf>, NoPairForces>) {
+        for (const Pair& p : pairs) {
+            const PairGeometry g = pair_geometry(box, positions, radii, p);
+            if (lub.active(g.reduced_gap)) continue;
+            if (const Vec3 f = pair_force(p, g); f != Vec3::Zero()) add(p, g, f);
+        }
+        std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.pair.key() < b.pair.key(); });
+    }
     return out;
 }
 
@@ -55,7 +68,7 @@ std::vector<PairNormalForce> pair_normal_forces(const Lubrication<M>& lub, const
 template <class Sim>
 std::vector<PairNormalForce> pair_normal_forces_of(const Sim& sim) {
     return pair_normal_forces(sim.lubrication(), sim.box(), sim.positions(), sim.radii(), sim.pairs(), sim.velocity(),
-                              contact_forces_of(sim));
+                              contact_forces_of(sim), pair_forces_of(sim));
 }
 
 /// \brief Time-averaged angular distributions over θ ∈ [0, π) in equal bins: the mean normal

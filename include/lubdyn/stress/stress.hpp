@@ -7,6 +7,7 @@
 
 #include <numbers>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 namespace lubdyn {
@@ -24,6 +25,8 @@ namespace lubdyn {
 /// - `reduced_hydro`, `reduced_contact_lubrication`: the normal-only virial of the pairs not
 ///   in contact, for (E∞, V_H) and for V_C. With `contact_normal` they make the reduced stress
 ///   σ̃ = V⁻¹ Σ (r_j − r_i) F̄ of the normal part of every pair force.
+/// - `repulsion`: virial of a pair force beside the contacts (the repulsion of MODEL.md
+///   section 9) over every pair it acts on, touching or not; part of σ_C and, being normal, of σ̃.
 ///
 /// The particle stresses carry the factor 6π that converts F₀a/a³ to η₀γ̇.
 struct StressComponents {
@@ -34,15 +37,17 @@ struct StressComponents {
     Mat3 contact_tangential = Mat3::Zero();
     Mat3 reduced_hydro = Mat3::Zero();
     Mat3 reduced_contact_lubrication = Mat3::Zero();
+    Mat3 repulsion = Mat3::Zero();
 
     /// \brief σ_H: solvent plus the stresslets driven by E∞ and V_H.
     Mat3 hydro() const { return solvent + hydro_lubrication; }
     /// \brief σ_C: contact virial plus the stresslets driven by V_C.
-    Mat3 contact() const { return contact_lubrication + contact_normal + contact_tangential; }
+    Mat3 contact() const { return contact_lubrication + contact_normal + contact_tangential + repulsion; }
     /// \brief σ = σ_H + σ_C.
     Mat3 total() const { return hydro() + contact(); }
-    /// \brief Contact part of σ̃: normal contact virial plus normal lubrication virial for V_C.
-    Mat3 reduced_contact() const { return contact_normal + reduced_contact_lubrication; }
+    /// \brief Contact part of σ̃: normal contact virial, normal lubrication virial for V_C and
+    /// the repulsion.
+    Mat3 reduced_contact() const { return contact_normal + reduced_contact_lubrication + repulsion; }
     /// \brief σ̃ (the solvent is not a pair force and is left out).
     Mat3 reduced() const { return reduced_hydro + reduced_contact(); }
 };
@@ -67,17 +72,26 @@ enum class StressPart {
     contact_tangential,
     reduced_hydro,
     reduced_contact_lubrication,
+    repulsion,
+};
+
+/// \brief The pair-force callable of a scene without a force beside the contacts: the stress
+/// loops leave the pair-force terms out at compile time.
+struct NoPairForces {
+    Vec3 operator()(const Pair&, const PairGeometry&) const { return Vec3::Zero(); }
 };
 
 /// \brief Calls `f(part, pair, S_i, S_j)` for every term a pair adds to the stress of a state
-/// (positions, pairs, V_H, V_C and `contact_force(pair, geometry)`, the contact's spring force
-/// on i), with the shares of particles i and j: a stresslet is its particle's, a pair virial
-/// (of a contact, or the normal-only virial of σ̃) is shared equally. Units F₀a; times 6π/V
-/// they are η₀γ̇. The one loop behind the stress and its per-particle parts.
-template <int D, LubricationModel M, class ContactForceOf, class F>
+/// (positions, pairs, V_H, V_C, `contact_force(pair, geometry)`, the contact's spring force on
+/// i, and `pair_force(pair, geometry)`, the force on i of a pair force beside the contacts),
+/// with the shares of particles i and j: a stresslet is its particle's, a pair virial (of a
+/// contact, of the pair force, or the normal-only virial of σ̃) is shared equally. Units F₀a;
+/// times 6π/V they are η₀γ̇. The one loop behind the stress and its per-particle parts.
+template <int D, LubricationModel M, class ContactForceOf, class PairForceOf, class F>
 void for_each_stress_term(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box, std::span<const Vec3> positions,
                           std::span<const double> radii, std::span<const Pair> pairs, const Eigen::VectorXd& v_hydro,
-                          const Eigen::VectorXd& v_contact, ContactForceOf&& contact_force, F&& f) {
+                          const Eigen::VectorXd& v_contact, ContactForceOf&& contact_force, PairForceOf&& pair_force,
+                          F&& f) {
     const Mat3 E = shear_rate_of_strain();
     const Mat3 zero = Mat3::Zero();
     auto sym = [](const Vec3& a, const Vec3& b) -> Mat3 { return 0.5 * (a * b.transpose() + b * a.transpose()); };
@@ -105,19 +119,28 @@ void for_each_stress_term(const Lubrication<M>& lub, const LeesEdwardsBox<D>& bo
             shared(StressPart::reduced_contact_lubrication, p, fc.dot(g.n) * g.distance * g.n * g.n.transpose());
         }
     });
+    if constexpr (!std::is_same_v<std::decay_t<PairForceOf>, NoPairForces>) {
+        for (const Pair& p : pairs) {
+            const PairGeometry g = pair_geometry(box, positions, radii, p);
+            const Vec3 force = pair_force(p, g);
+            if (force != Vec3::Zero()) shared(StressPart::repulsion, p, sym(g.r, force));
+        }
+    }
 }
 
-/// \brief The stress of a state: positions, pairs, V_H, V_C and a callable giving the
-/// contact (spring) force on i for a touching pair, `contact_force(pair, geometry)`.
-template <int D, LubricationModel M, class ContactForceOf>
+/// \brief The stress of a state: positions, pairs, V_H, V_C, a callable giving the contact
+/// (spring) force on i for a touching pair, `contact_force(pair, geometry)`, and one giving the
+/// force on i of a pair force beside the contacts, `pair_force(pair, geometry)` (none by default).
+template <int D, LubricationModel M, class ContactForceOf, class PairForceOf = NoPairForces>
 StressComponents compute_stress(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box,
                                 std::span<const Vec3> positions, std::span<const double> radii,
                                 std::span<const Pair> pairs, const Eigen::VectorXd& v_hydro,
-                                const Eigen::VectorXd& v_contact, ContactForceOf&& contact_force) {
+                                const Eigen::VectorXd& v_contact, ContactForceOf&& contact_force,
+                                PairForceOf&& pair_force = {}) {
     StressComponents s;
-    Mat3* parts[] = {&s.hydro_lubrication, &s.contact_lubrication, &s.contact_normal,
-                     &s.contact_tangential, &s.reduced_hydro, &s.reduced_contact_lubrication};
-    for_each_stress_term(lub, box, positions, radii, pairs, v_hydro, v_contact, contact_force,
+    Mat3* parts[] = {&s.hydro_lubrication, &s.contact_lubrication, &s.contact_normal,     &s.contact_tangential,
+                     &s.reduced_hydro,     &s.reduced_contact_lubrication, &s.repulsion};
+    for_each_stress_term(lub, box, positions, radii, pairs, v_hydro, v_contact, contact_force, pair_force,
                          [&](StressPart part, const Pair&, const Mat3& si, const Mat3& sj) {
                              *parts[static_cast<int>(part)] += si + sj;
                          });
@@ -134,9 +157,37 @@ auto contact_forces_of(const Sim& sim) {
     return [&sim](const Pair& p, const PairGeometry& g) { return sim.spring_force(p, g); };
 }
 
+/// \brief The force on i of a simulation's pair force beside the contacts, as a callable
+/// `(pair, geometry) -> Vec3`; `NoPairForces` for a scene without one.
+template <class Sim>
+auto pair_forces_of(const Sim& sim) {
+    if constexpr (Sim::PairForceType::present) {
+        return [&sim](const Pair&, const PairGeometry& g) { return sim.pair_force(g); };
+    } else {
+        return NoPairForces{};
+    }
+}
+
+/// \brief σ_xy of a state with velocities V relative to the imposed flow (units η₀γ̇), spring
+/// forces `contact_force` and pair forces `pair_force`: what stress control needs of a trial
+/// solution, the total alone.
+template <int D, LubricationModel M, class ContactForceOf, class PairForceOf>
+double shear_stress(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box, std::span<const Vec3> positions,
+                    std::span<const double> radii, std::span<const Pair> pairs, const Eigen::VectorXd& v,
+                    ContactForceOf&& contact_force, PairForceOf&& pair_force) {
+    double sum = 0.0;
+    const Eigen::VectorXd none = Eigen::VectorXd::Zero(v.size());
+    for_each_stress_term(lub, box, positions, radii, pairs, v, none, contact_force, pair_force,
+                         [&](StressPart part, const Pair&, const Mat3& si, const Mat3& sj) {
+                             if (part == StressPart::reduced_hydro || part == StressPart::reduced_contact_lubrication) return;
+                             sum += 0.5 * (si(0, 1) + si(1, 0) + sj(0, 1) + sj(1, 0));
+                         });
+    return 2.0 * shear_rate_of_strain()(0, 1) + 6.0 * std::numbers::pi / box.volume() * sum;
+}
+
 /// \brief Each particle's part of the particle stress, split as σ_H and σ_C are: `hydro`, the
 /// stresslets of its lubricated pairs for E∞ and V_H; `contact`, those for V_C and half the
-/// virial of each of its contacts (spring and dashpot). Units η₀γ̇ a³: summed over the
+/// virial of each of its contacts (spring and dashpot) and of its pair forces. Units η₀γ̇ a³: summed over the
 /// particles and divided by the volume they give σ_H − 2η₀E∞ and σ_C.
 struct ParticleStresses {
     std::vector<Mat3> hydro, contact;
@@ -148,7 +199,7 @@ ParticleStresses particle_stresses_of(const Sim& sim) {
     const std::size_t n = sim.positions().size();
     ParticleStresses out{std::vector<Mat3>(n, Mat3::Zero()), std::vector<Mat3>(n, Mat3::Zero())};
     for_each_stress_term(sim.lubrication(), sim.box(), sim.positions(), sim.radii(), sim.pairs(), sim.velocity_hydro(),
-                         sim.velocity_contact(), contact_forces_of(sim),
+                         sim.velocity_contact(), contact_forces_of(sim), pair_forces_of(sim),
                          [&](StressPart part, const Pair& p, const Mat3& si, const Mat3& sj) {
                              if (part == StressPart::reduced_hydro || part == StressPart::reduced_contact_lubrication) return;
                              auto& to = part == StressPart::hydro_lubrication ? out.hydro : out.contact;
@@ -166,7 +217,7 @@ ParticleStresses particle_stresses_of(const Sim& sim) {
 template <class Sim>
 StressComponents stress_of(const Sim& sim) {
     return compute_stress(sim.lubrication(), sim.box(), sim.positions(), sim.radii(), sim.pairs(),
-                          sim.velocity_hydro(), sim.velocity_contact(), contact_forces_of(sim));
+                          sim.velocity_hydro(), sim.velocity_contact(), contact_forces_of(sim), pair_forces_of(sim));
 }
 
 }  // namespace lubdyn
