@@ -23,11 +23,13 @@
 #include <lubdyn/solver/velocity_solver.hpp>
 #include <lubdyn/contact/contact_history.hpp>
 #include <lubdyn/contact/contact_law.hpp>
+#include <lubdyn/forces/pair_force.hpp>
 #include <lubdyn/integrate/euler.hpp>
 #include <lubdyn/integrate/linearly_implicit_euler.hpp>
 #include <lubdyn/integrate/predictor_corrector.hpp>
 #include <lubdyn/integrate/scheme.hpp>
 #include <lubdyn/integrate/step_control.hpp>
+#include <lubdyn/simulation/shear_flow.hpp>
 #include <lubdyn/simulation/shear_system.hpp>
 #include <lubdyn/simulation/simulation.hpp>
 #include <lubdyn/stress/averaging.hpp>
