@@ -96,18 +96,23 @@ void CholmodSolver::factorize(const SymmetricCsc& a) {
 void CholmodSolver::solve(Eigen::MatrixXd& b) const {
     auto& c = impl_->common;
     if (!impl_->factor) throw NumericalError("CholmodSolver::solve called before factorize");
-    cholmod_dense rhs{};
-    rhs.nrow = static_cast<std::size_t>(b.rows());
-    rhs.ncol = static_cast<std::size_t>(b.cols());
-    rhs.nzmax = rhs.nrow * rhs.ncol;
-    rhs.d = rhs.nrow;
-    rhs.x = b.data();
-    rhs.xtype = CHOLMOD_REAL;
-    rhs.dtype = CHOLMOD_DOUBLE;
-    cholmod_dense* x = cholmod_solve(CHOLMOD_A, impl_->factor, &rhs, &c);
-    if (!x) throw NumericalError("CHOLMOD solve failed");
-    std::copy_n(static_cast<const double*>(x->x), b.size(), b.data());
-    cholmod_free_dense(&x, &c);
+    // Column by column: for the one or two right-hand sides of a step the supernodal solve's
+    // level-2 kernels beat its level-3 path with its packing (docs/thickening.md: a
+    // stress-controlled run at N = 150, two columns a step, took 12 % less time this way).
+    for (Eigen::Index col = 0; col < b.cols(); ++col) {
+        cholmod_dense rhs{};
+        rhs.nrow = static_cast<std::size_t>(b.rows());
+        rhs.ncol = 1;
+        rhs.nzmax = rhs.nrow;
+        rhs.d = rhs.nrow;
+        rhs.x = b.col(col).data();
+        rhs.xtype = CHOLMOD_REAL;
+        rhs.dtype = CHOLMOD_DOUBLE;
+        cholmod_dense* x = cholmod_solve(CHOLMOD_A, impl_->factor, &rhs, &c);
+        if (!x) throw NumericalError("CHOLMOD solve failed");
+        std::copy_n(static_cast<const double*>(x->x), b.rows(), b.col(col).data());
+        cholmod_free_dense(&x, &c);
+    }
 }
 
 // CHOLMOD leaves both at EMPTY (−1) until a factorization.

@@ -168,21 +168,46 @@ auto pair_forces_of(const Sim& sim) {
     }
 }
 
-/// \brief σ_xy of a state with velocities V relative to the imposed flow (units η₀γ̇), spring
-/// forces `contact_force` and pair forces `pair_force`: what stress control needs of a trial
-/// solution, the total alone.
-template <int D, LubricationModel M, class ContactForceOf, class PairForceOf>
-double shear_stress(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box, std::span<const Vec3> positions,
-                    std::span<const double> radii, std::span<const Pair> pairs, const Eigen::VectorXd& v,
-                    ContactForceOf&& contact_force, PairForceOf&& pair_force) {
-    double sum = 0.0;
-    const Eigen::VectorXd none = Eigen::VectorXd::Zero(v.size());
-    for_each_stress_term(lub, box, positions, radii, pairs, v, none, contact_force, pair_force,
-                         [&](StressPart part, const Pair&, const Mat3& si, const Mat3& sj) {
-                             if (part == StressPart::reduced_hydro || part == StressPart::reduced_contact_lubrication) return;
-                             sum += 0.5 * (si(0, 1) + si(1, 0) + sj(0, 1) + sj(1, 0));
-                         });
-    return 2.0 * shear_rate_of_strain()(0, 1) + 6.0 * std::numbers::pi / box.volume() * sum;
+/// \brief σ_xy of the solutions of a stress-controlled solve, V = V_H¹ + V_F/γ̇ (MODEL.md
+/// section 9): `s_H`, that of V_H¹ with E∞ at unit rate, the solvent and the springs' share that
+/// the flow drives; `s_C`, that of V_F with the forces at their F₀ values. σ_xy = s_H + s_C/γ̇
+/// in η₀γ̇.
+struct ShearStressSplit {
+    double s_H = 0.0, s_C = 0.0;
+};
+
+/// \brief The split of σ_xy in one pass over the pairs: velocities `v_flow` (V_H¹) and
+/// `v_forces` (V_F), the contact (spring) force on i of each part, `flow_contact_force(pair,
+/// geometry)` and `forces_contact_force(pair, geometry)`, and the pair forces beside the
+/// contacts at their F₀ values: `pair_forces(visit)` calls `visit(geometry, force on i)` for
+/// each pair one acts on. The terms are those of `compute_stress`, each taken once for each
+/// part, and only their xy components.
+template <int D, LubricationModel M, class FlowContactForce, class ForcesContactForce, class PairForces>
+ShearStressSplit shear_stress_split(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box,
+                                    std::span<const Vec3> positions, std::span<const double> radii,
+                                    std::span<const Pair> pairs, const Eigen::VectorXd& v_flow,
+                                    const Eigen::VectorXd& v_forces, FlowContactForce&& flow_contact_force,
+                                    ForcesContactForce&& forces_contact_force, PairForces&& pair_forces) {
+    const Mat3 E = shear_rate_of_strain();
+    const Mat3 zero = Mat3::Zero();
+    auto virial_xy = [](const Vec3& r, const Vec3& f) { return 0.5 * (r.x() * f.y() + r.y() * f.x()); };
+    auto stresslets_xy = [](const Mat3& si, const Mat3& sj) { return 0.5 * (si(0, 1) + si(1, 0) + sj(0, 1) + sj(1, 0)); };
+    ShearStressSplit sum;
+    for_each_lubricated_pair(lub, box, positions, radii, pairs,
+                             [&](std::size_t k, const PairGeometry& g, const PairLubrication<M>& op) {
+        const Pair& p = pairs[k];
+        const PairMotion mh = pair_motion<D>(v_flow, p), mf = pair_motion<D>(v_forces, p);
+        if (g.in_contact()) {
+            sum.s_H += virial_xy(g.r, op.force(0, mh, E).template head<3>() + flow_contact_force(p, g).total());
+            sum.s_C += virial_xy(g.r, op.force(0, mf, zero).template head<3>() + forces_contact_force(p, g).total());
+        } else {
+            sum.s_H += stresslets_xy(op.stresslet(0, mh, E, Trace::keep), op.stresslet(1, mh, E, Trace::keep));
+            sum.s_C += stresslets_xy(op.stresslet(0, mf, zero, Trace::keep), op.stresslet(1, mf, zero, Trace::keep));
+        }
+    });
+    pair_forces([&](const PairGeometry& g, const Vec3& f) { sum.s_C += virial_xy(g.r, f); });
+    const double scale = 6.0 * std::numbers::pi / box.volume();
+    return {2.0 * shear_rate_of_strain()(0, 1) + scale * sum.s_H, scale * sum.s_C};
 }
 
 /// \brief Each particle's part of the particle stress, split as σ_H and σ_C are: `hydro`, the
