@@ -48,6 +48,10 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
                    "(needs --repulsion or --critical-load)")
         ->default_str("off")
         ->excludes(rate);
+    app.add_option("--jammed-after", p.jammed_after,
+                   "stress control: where the forces alone carry the imposed stress the rate is held at 1e-3 of the "
+                   "state's hydrodynamic rate while the contacts relax (docs/thickening.md); this many consecutive "
+                   "held steps stop the run as shear-jammed (exit code 4), with its files");
     app.add_flag("--scale-stiffness", p.scale_stiffness,
                  "--kn and --kt in units of 6 pi eta0 a gammadot under --rate and of sigma_xy a under --stress, so that "
                  "overlaps keep their size across rates or stresses (the reference code's practice)");

@@ -233,7 +233,7 @@ inline void write_angular(const std::filesystem::path& path, const lubdyn::Angul
 template <class Sim>
 std::string summary_json(const Sim& sim, const Params& p, double kt, const std::string& contact_law,
                          const std::string& status, double wall, double steady_from, const lubdyn::SteadyAverager& avg,
-                         std::size_t n_particles, double phi, std::size_t run_steps) {
+                         std::size_t n_particles, double phi, std::size_t run_steps, std::size_t held_steps) {
     std::ostringstream j;
     auto param = [&](const char* name, const std::string& value, const char* unit, bool last = false) {
         j << "    " << json_string(name) << ": {\"value\": " << value << ", \"unit\": " << json_string(unit) << "}"
@@ -283,7 +283,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     }
     j << "  \"wall_time_s\": " << json_number(wall) << ",\n  \"steps\": " << run_steps << ",\n  \"total_steps\": " << sim.steps()
       << ",\n  \"final_strain\": " << json_number(sim.strain()) << ",\n  \"time\": " << json_number(sim.time())
-      << ",\n  \"neighbor_builds\": " << sim.neighbor_builds()
+      << ",\n  \"neighbor_builds\": " << sim.neighbor_builds() << ",\n  \"held_rate_steps\": " << held_steps
       << ",\n  \"steps_per_second\": " << json_number(wall > 0 ? static_cast<double>(run_steps) / wall : std::nan(""))
       << ",\n  \"steady_state\": {\"from_strain\": " << json_number(steady_from)
       << ", \"strain_covered\": " << json_number(avg.covered()) << ", \"batch_width\": " << json_number(p.every)
@@ -384,6 +384,9 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law, 
     Progress progress(target, p.quiet);
     std::string status = "completed";
     int code = 0;
+    // Stress control: steps at the held rate, all and in a row (a run of them stops the run).
+    std::size_t held_steps = 0, held_in_a_row = 0;
+    struct ShearJammed {};
     install_signal_handlers();
     // Outputs on the grid k × every from strain 0, so that a resumed run writes its rows at the
     // same strains as the run it continues.
@@ -394,6 +397,9 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law, 
             const double stop = std::min(k * p.every, target);
             while (stop - sim.strain() > tolerance && !stop_requested()) {
                 sim.step(stop - sim.strain());
+                held_in_a_row = sim.rate_held() ? held_in_a_row + 1 : 0;
+                held_steps += sim.rate_held();
+                if (held_in_a_row >= p.jammed_after) throw ShearJammed{};
                 const bool at_output = stop - sim.strain() <= tolerance;
                 // The stress of the last sample stands for the strain up to this one; between
                 // samples no stress is computed (nor the split V_H, V_C it needs).
@@ -424,6 +430,15 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law, 
             // A run killed outright loses at most one output interval.
             lubdyn::io::write_checkpoint(out("checkpoint.lubdyn"), checkpoint_of(sim, parameters, avg, angular));
         }
+    } catch (const ShearJammed&) {
+        char why[200];
+        std::snprintf(why, sizeof why,
+                      "shear-jammed at strain %.6g: the forces alone carried the imposed stress for %zu steps in a row "
+                      "(the rate held at %.3g F0/(6 pi eta0 a^2))",
+                      sim.strain(), held_in_a_row, sim.rate());
+        status = why;
+        code = 4;
+        std::fprintf(stderr, "\nlubdyn-shear: %s\n", status.c_str());
     } catch (const lubdyn::NumericalError& e) {
         status = std::string("failed: ") + e.what();
         code = 2;
@@ -466,7 +481,7 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law, 
     }
     attempt("summary.json", [&] {
         lubdyn::io::write_file(out("summary.json"), summary_json(sim, p, kt, contact_law, status, wall, steady_from, avg, n, phi,
-                                                           sim.steps() - steps_before));
+                                                           sim.steps() - steps_before, held_steps));
     });
     std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, angular.csv, final.conf, "
                 "checkpoint.lubdyn%s)\n",
@@ -487,6 +502,7 @@ int run(const Params& p) {
     }
     require_positive("strain", p.strain);
     require_parameter(p.threads >= 1, "threads", p.threads, ">= 1");
+    require_parameter(p.jammed_after >= 1, "jammed-after", p.jammed_after, ">= 1 (steps)");
     const double kt = p.kt < 0.0 ? 0.5 * p.kn : p.kt;
     require_non_negative("repulsion", p.repulsion);
     require_non_negative("critical-load", p.critical_load);

@@ -25,6 +25,7 @@ struct Params {
     double rate = 0.0;           // > 0: rate control at this γ̇ (units F₀/(6πη₀a²))
     double stress = 0.0;         // > 0: stress control at this σ_xy (units F₀/a²)
     bool scale_stiffness = false;  // kn, kt in units of 6πη₀aγ̇ (rate) or σ_xy a (stress)
+    unsigned jammed_after = 20000;  // stress control: consecutive steps at the held rate that stop a run as shear-jammed
     double delta = 1e-3;
     double max_gap = 0.5;
     double dmax = 5e-4;  // the command line's default depends on the integrator (parse_options)

@@ -142,14 +142,42 @@ TEMPLATE_TEST_CASE("stress control: the stress is affine in the rate, and the ra
     CHECK(sim.frictional_count() <= sim.contact_count());
 }
 
-TEST_CASE("stress control: bad flow parameters, and a stress the forces alone exceed, are refused by name",
-          "[thickening]") {
-    // 6πσ = γ̇ s_H + s_C: with s_C above 6πσ no positive rate carries σ.
+TEST_CASE("stress control: bad flow parameters are refused by name, and a stress the forces alone exceed holds the "
+          "rate", "[thickening]") {
     CHECK_THROWS_WITH(ShearFlow::imposed_stress(-1.0), Catch::Contains("stress") && Catch::Contains("-1"));
     CHECK_THROWS_WITH(ShearFlow::imposed_rate(0.0), Catch::Contains("rate"));
+    // 6πσ = γ̇ s_H + s_C: with s_C above 6πσ no positive rate carries σ, and the rate is held
+    // at a thousandth of 6πσ/s_H.
     const ShearFlow flow = ShearFlow::imposed_stress(1.0);
     CHECK(flow.rate(2.0, 6.0 * std::numbers::pi - 4.0) == Approx(2.0));
-    CHECK_THROWS_WITH(flow.rate(2.0, 7.0 * std::numbers::pi), Catch::Contains("no positive rate"));
+    CHECK_FALSE(flow.held(2.0, 2.0));
+    const double held = flow.rate(2.0, 7.0 * std::numbers::pi);
+    CHECK(held == Approx(ShearFlow::held_fraction * 3.0 * std::numbers::pi).epsilon(1e-15));
+    CHECK(flow.held(held, 2.0));
+    CHECK_FALSE(ShearFlow::imposed_rate(1e-9).held(1e-9, 2.0));
+    CHECK_THROWS_WITH(flow.rate(0.0, 1.0), Catch::Contains("s_H"));
+
+    // A state whose repulsion alone carries twice the imposed stress: the rate is held, the
+    // stress is the split's at that rate (above the imposed one), and the steps go on.
+    const auto config = init::random_bidisperse<3>({.n = 40, .phi = 0.5, .seed = 52});
+    const Coulomb law{.kn = 2e3, .kt = 1e3, .mu = 1.0, .critical_load = 0.5};
+    const ExponentialRepulsion rep{.amplitude = 1.0, .debye_length = 0.05};
+    auto at = [&](ShearFlow f) {
+        return Simulation(config, lub, law, Euler{}, MaxDisplacement{.d_max = 1e-3}, CholmodSolver{},
+                          SimulationOptions{.flow = f}, rep);
+    };
+    const double s1 = shear_stress_of(at(ShearFlow::imposed_rate(1.0))), s2 = shear_stress_of(at(ShearFlow::imposed_rate(2.0)));
+    const double s_hydro = 6.0 * std::numbers::pi * (s2 - s1), s_forces = 6.0 * std::numbers::pi * s1 - s_hydro;
+    REQUIRE(s_forces > 0.0);
+    const double sigma = 0.5 * s_forces / (6.0 * std::numbers::pi);
+    auto sim = at(ShearFlow::imposed_stress(sigma));
+    CHECK(sim.rate_held());
+    CHECK(sim.rate() == Approx(ShearFlow::held_fraction * 6.0 * std::numbers::pi * sigma / s_hydro).epsilon(1e-9));
+    CHECK(shear_stress_of(sim) == Approx((sim.rate() * s_hydro + s_forces) / (6.0 * std::numbers::pi)).epsilon(1e-9));
+    CHECK(shear_stress_of(sim) > 1.9 * sigma);
+    const double strain = sim.strain();
+    for (int k = 0; k < 5; ++k) sim.step();
+    CHECK(sim.strain() > strain);
 }
 
 TEMPLATE_TEST_CASE("stress control: a restart from what a checkpoint holds continues bit for bit, with the repulsion "

@@ -5,6 +5,7 @@
 
 #include <lubdyn/core/error.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -46,19 +47,29 @@ public:
     double imposed_stress() const { return stress_ ? value_ : std::nan(""); }
 
     /// \brief The rate of a state whose split is (s_H, s_C): the imposed rate, or under stress
-    /// control (6πσ_xy − s_C)/s_H.
-    /// \throws NumericalError where the forces alone carry the imposed stress or more (the rate
-    /// would not be positive: the state does not flow at this stress) or s_H is not positive.
+    /// control (6πσ_xy − s_C)/s_H, held at `held_rate` where that is smaller.
+    /// \throws NumericalError if s_H is not positive or the rate is not finite.
     double rate(double s_hydro, double s_contact) const {
         if (!stress_) return value_;
         const double rate = (6.0 * std::numbers::pi * value_ - s_contact) / s_hydro;
-        if (!(s_hydro > 0.0) || !(rate > 0.0) || !std::isfinite(rate)) {
-            throw NumericalError("stress control: no positive rate carries the imposed stress " + std::to_string(value_) +
+        if (!(s_hydro > 0.0) || !std::isfinite(rate)) {
+            throw NumericalError("stress control: no rate carries the imposed stress " + std::to_string(value_) +
                                  " F0/a^2 (the state's stress split: s_H = " + std::to_string(s_hydro) +
                                  ", s_C = " + std::to_string(s_contact) + ")");
         }
-        return rate;
+        return std::max(rate, held_rate(s_hydro));
     }
+
+    /// \brief Where the forces alone carry the imposed stress or nearly (the rate that holds it
+    /// would be zero or negative: the network recoils), the strain, the integrator's clock,
+    /// cannot run backwards: the rate is held at `held_fraction` of the rate the state's
+    /// hydrodynamics alone would give, 6πσ_xy/s_H. The forces relax at that nearly vanishing
+    /// rate (in time, V ≈ V_F) and σ_xy exceeds the imposed stress until the state flows again.
+    double held_rate(double s_hydro) const { return held_fraction * 6.0 * std::numbers::pi * value_ / s_hydro; }
+    /// \brief Whether a rate is the held one (stress control only).
+    bool held(double rate, double s_hydro) const { return stress_ && rate <= held_rate(s_hydro); }
+
+    static constexpr double held_fraction = 1e-3;
 
     /// \brief The shear stress (units F₀/a²) of a state at rate γ̇ whose η_r is `eta_r`.
     static double stress_of(double eta_r, double rate) { return eta_r * rate / (6.0 * std::numbers::pi); }

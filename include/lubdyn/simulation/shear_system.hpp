@@ -53,6 +53,7 @@ struct ShearSolution {
     double tau = 0.0;       ///< the implicit step of the springs in strain, τ_t γ̇; 0: explicit
     double tau_time = 0.0;  ///< the same step in time, τ_t (units 1/γ̇ without a force scale)
     double rate = 1.0;      ///< γ̇ (units F₀/(6πη₀a²); 1 without a force scale)
+    bool rate_held = false; ///< stress control: the rate is ShearFlow's held rate (σ_xy above the imposed stress)
     std::uint64_t assembly = 0;  ///< which assembly of the system's R_FU it was solved with
 };
 
@@ -188,7 +189,7 @@ public:
                     springs.push_back({k, g, f, sol.tau_time * contact_stiffness_matrix(g, contact_.stiffness(g, c))});
                 }
             });
-            for_each_pair_force(s, [&](const Pair& p, const Vec3& f) {
+            for_each_pair_force(s, [&](const Pair& p, const PairGeometry&, const Vec3& f) {
                 add(forces, p.i, f, Vec3::Zero());
                 add(forces, p.j, -f, Vec3::Zero());
             });
@@ -213,7 +214,9 @@ public:
         } else {
             solver_.solve(x);
         }
-        sol.rate = split ? rate_of_split(s, x, springs) : flow_.imposed_rate();
+        const ShearStressSplit stress = split ? shear_stress_split_of(s, x, springs) : ShearStressSplit{};
+        sol.rate = flow_.rate(stress.s_H, stress.s_C);
+        sol.rate_held = flow_.held(sol.rate, stress.s_H);
         sol.v = split ? Eigen::VectorXd(x.col(0) + x.col(1) / sol.rate) : Eigen::VectorXd(x.col(0));
         sol.tau = sol.tau_time * sol.rate;
         sol.f_contact = forces / sol.rate;
@@ -368,7 +371,7 @@ private:
             if (!(pair_force_.range() > 0.0)) return;
             for (const Pair& p : pairs_.pairs()) {
                 const PairGeometry g = pair_geometry(s.config.box, positions(s), radii(s), p);
-                if (const double m = pair_force_.magnitude(g); m != 0.0) f(p, Vec3(-m * g.n));
+                if (const double m = pair_force_.magnitude(g); m != 0.0) f(p, g, Vec3(-m * g.n));
             }
         }
     }
@@ -407,27 +410,29 @@ private:
     }
 
     // Stress control: the shear stress of the solution is affine in 1/γ̇, s_H + s_C/γ̇ (units
-    // η₀γ̇), with the flow's solution x.col(0) and the forces' x.col(1); measured at 1/γ̇ = 0
-    // and 1, it gives the rate that carries the imposed stress.
-    double rate_of_split(const State& s, const Eigen::MatrixXd& x, const std::vector<Spring>& springs) const {
-        auto stress_at = [&](double scale) {
-            const Eigen::VectorXd v = x.col(0) + scale * x.col(1);
-            const ContactHistory<ContactForce> ends = end_of_step_springs(springs, v, scale, nullptr);
-            auto contact_force = [&](const Pair& p, const PairGeometry& g) {
-                if (const ContactForce* f = ends.find(p)) return *f;
-                return scaled(contact_.force(g, state_of(s, p)), scale);
-            };
-            auto pair_force = [&](const Pair&, const PairGeometry& g) -> Vec3 { return -scale * pair_force_.magnitude(g) * g.n; };
-            if constexpr (P::present) {
-                return shear_stress(solver_.lubrication(), s.config.box, positions(s), radii(s), pairs_.pairs(), v,
-                                    contact_force, pair_force);
-            } else {
-                return shear_stress(solver_.lubrication(), s.config.box, positions(s), radii(s), pairs_.pairs(), v,
-                                    contact_force, NoPairForces{});
-            }
+    // η₀γ̇), with the flow's solution x.col(0) and the forces' x.col(1), both taken in one pass
+    // over the pairs; ShearFlow takes from it the rate that carries the imposed stress. With
+    // implicit springs a spring's end-of-step force is affine in 1/γ̇ as well: its flow part is
+    // its value at 1/γ̇ = 0.
+    ShearStressSplit shear_stress_split_of(const State& s, const Eigen::MatrixXd& x, const std::vector<Spring>& springs) const {
+        const Eigen::VectorXd v_flow = x.col(0), v_forces = x.col(1);
+        const ContactHistory<ContactForce> flow_ends = end_of_step_springs(springs, v_flow, 0.0, nullptr);
+        const ContactHistory<ContactForce> unit_ends = end_of_step_springs(springs, v_flow + v_forces, 1.0, nullptr);
+        auto flow_contact_force = [&](const Pair& p, const PairGeometry&) {
+            const ContactForce* f = flow_ends.find(p);
+            return f ? *f : ContactForce{};
         };
-        const double s_hydro = stress_at(0.0);
-        return flow_.rate(s_hydro, stress_at(1.0) - s_hydro);
+        auto forces_contact_force = [&](const Pair& p, const PairGeometry& g) {
+            const ContactForce* f = unit_ends.find(p);
+            if (!f) return contact_.force(g, state_of(s, p));
+            const ContactForce& f0 = *flow_ends.find(p);
+            return ContactForce{f->normal - f0.normal, f->tangential - f0.tangential};
+        };
+        auto pair_forces = [&](auto&& visit) {
+            for_each_pair_force(s, [&](const Pair&, const PairGeometry& g, const Vec3& f) { visit(g, f); });
+        };
+        return shear_stress_split(solver_.lubrication(), s.config.box, positions(s), radii(s), pairs_.pairs(), v_flow,
+                                  v_forces, flow_contact_force, forces_contact_force, pair_forces);
     }
 
     static ContactForce scaled(const ContactForce& f, double scale) { return {scale * f.normal, scale * f.tangential}; }

@@ -109,6 +109,9 @@ public:
     /// \brief The shear rate of the current state: the imposed one, or under stress control the
     /// one that carries the imposed stress (units F₀/(6πη₀a²); 1 without a force scale).
     double rate() const { return solution_.rate; }
+    /// \brief Stress control: whether the rate is held (ShearFlow::held_rate), the forces alone
+    /// carrying the imposed stress or more; σ_xy is then above the imposed stress.
+    bool rate_held() const { return solution_.rate_held; }
     /// \brief The controlled quantity.
     const ShearFlow& flow() const { return system_.flow(); }
     double time() const { return time_; }
