@@ -150,6 +150,27 @@ def main():
     print(f"check_sweep: interrupted (130) and resumed from the checkpoint: rows equal up to the stop (line {stopped_at}), "
           "ensemble.csv within 1e-6")
 
+    # The same with a force scale at rate 0.1, where the clock's time is ten times the strain:
+    # the task is interrupted and resumed at its strain, and runs to its end.
+    rated = os.path.join(work, "rated.toml")
+    write(rated, TINY.replace("seed = {from = 1, to = 2}", "seed = 1\ncritical-load = 1\nrate = 0.1\nscale-stiffness = true")
+          % "0.45")
+    p = subprocess.Popen([exe, rated] + root("r"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    csv = os.path.join(work, "r", "phi0.45_mu1_kn100000_seed1", "rheology.csv")
+    deadline = time.time() + 300
+    while time.time() < deadline and not (os.path.exists(csv) and len(read(csv).splitlines()) >= 4):
+        time.sleep(0.02)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=120)
+    at = float(out.split("interrupted at strain ")[1].split()[0]) if "interrupted at strain " in out else float("nan")
+    if p.returncode != 130 or not 0.0 < at < 0.3:
+        fail(f"SIGINT with a force scale: exit {p.returncode}, expected 130 at a strain below 0.3: {out} {err}")
+    r = sweep(exe, [rated] + root("r"))
+    last = float(read(csv).splitlines()[-1].split(",")[0])
+    if r.returncode != 0 or "resumed at strain" not in r.stdout or abs(last - 0.3) > 1e-9:
+        fail(f"resuming a task with a force scale: {r.returncode} {r.stdout} {r.stderr}; its last row at strain {last}")
+    print(f"check_sweep: a task at rate 0.1 interrupted at strain {at:.3f} and resumed there to its end")
+
     # One task alone, as a job array runs it.
     r = sweep(exe, [tiny, "--task", "2"] + root("c"))
     listed = sweep(exe, [tiny, "--list"] + root("c")).stdout
