@@ -40,6 +40,12 @@ phi = %s
 """
 
 
+def csv_rows(path):
+    import csv
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
 def fail(msg):
     sys.exit(f"check_sweep: {msg}")
 
@@ -232,6 +238,26 @@ def main():
     if missing or "5_monolayer left out" not in r.stdout or "8_kn left out" not in r.stdout:
         fail(f"paper-figures: {r.returncode} missing {missing}: {r.stdout} {r.stderr}")
     print("check_sweep: paper-figures drew 6 figures from the tiny sweep and named the 2 it could not")
+
+    # scripts/flow-curves on a tiny thickening sweep: its stress-controlled eta_r is the imposed
+    # stress over the time-averaged rate of the task's clock, and it compares the two controls.
+    thick = os.path.join(work, "thick.toml")
+    write(thick, TINY.replace("seed = {from = 1, to = 2}", "seed = 1\ncritical-load = 1\nscale-stiffness = true")
+          .replace("[[sweep]]\nphi = %s\n", "[[sweep]]\nphi = 0.45\nstress = 0.1\n[[sweep]]\nphi = 0.45\nrate = [0.1, 1.0]\n"))
+    sweep(exe, [thick] + root("t"), check=True)
+    sweep(exe, [thick, "--collect"] + root("t"), check=True)
+    curves = os.path.join(work, "curves")
+    r = subprocess.run([os.path.join(os.path.dirname(sys.argv[4]), "flow-curves"), os.path.join(work, "t"), curves],
+                       capture_output=True, text=True)
+    rows = [x for x in csv_rows(os.path.join(work, "t", "phi0.45_mu1_kn100000_stress0.1_seed1", "rheology.csv"))
+            if float(x["strain"]) >= 0.1 - 1e-9]
+    eta = 6 * 3.141592653589793 * 0.1 * (float(rows[-1]["time"]) - float(rows[0]["time"])) / 0.2
+    line = next((x for x in r.stdout.splitlines() if " stress " in x and "0.45" in x), "")
+    drawn = all(os.path.getsize(os.path.join(curves, f"{n}.{e}")) > 0 for n in ("flow_curve", "n1_frictional")
+                for e in ("png", "svg")) if r.returncode == 0 else False
+    if not drawn or f"{eta:.4g}" not in line or "stress control against rate control" not in r.stdout:
+        fail(f"flow-curves: exit {r.returncode}, expected eta_r {eta:.4g} in the stress row: {r.stdout} {r.stderr}")
+    print(f"check_sweep: flow-curves drew its figures, eta_r {eta:.4g} from the clock, and compared the controls")
 
 
 if __name__ == "__main__":
