@@ -10,9 +10,11 @@ namespace {
 // The default d_max for an integrator and k_n (units k₀): shear.hpp's value at k_n ≤ 10⁵, shrunk
 // as 1/k_n above it, as the paper does, because a contact sticks only while its tangential
 // stretch stays below μ F_n/k_t ∝ 1/k_n (at k_n = 10⁷ a step of 4×10⁻³ slid most contacts,
-// docs/precision.md).
-double default_dmax(bool implicit_springs, double kn) {
-    const double at_1e5 = implicit_springs ? implicit_default_dmax : explicit_default_dmax;
+// docs/precision.md). Under --stress the implicit springs take the explicit value too: there the
+// springs are stiffer in the simulation's units (k_n σa reads k_n η_r/(6π) k₀ at the state's
+// rate) and 4×10⁻³ biased η_r low by 1.4–2.9× at σ = 100 F0/a² (docs/thickening.md).
+double default_dmax(bool implicit_springs, bool stress_controlled, double kn) {
+    const double at_1e5 = implicit_springs && !stress_controlled ? implicit_default_dmax : explicit_default_dmax;
     return kn > 1e5 ? at_1e5 * (1e5 / kn) : at_1e5;
 }
 
@@ -58,7 +60,7 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     app.add_option("--delta", p.delta, "lubrication regularization delta (reduced gap)");
     app.add_option("--max-gap", p.max_gap, "lubrication range xi_max (reduced gap)");
     auto* dmax = app.add_option("--dmax", p.dmax, "largest displacement per step, units a")
-                     ->default_str("4e-3 with implicit springs, else 5e-4; times 1e5/kn above kn = 1e5");
+                     ->default_str("4e-3 with implicit springs (not under --stress), else 5e-4; times 1e5/kn above kn = 1e5");
     app.add_option("--dt", p.dt, "a fixed step instead of --dmax's rule, units of strain (1/shear rate), in (0, 1]")
         ->default_str("off");
     auto* integrator = app.add_option("--integrator", p.integrator,
@@ -117,7 +119,7 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     }
     // The defaults that depend on other options (docs/parameters.md).
     if (integrator->count() == 0) p.integrator = p.mu > 0.0 ? "implicit" : "euler";
-    if (dmax->count() == 0) p.dmax = default_dmax(p.integrator == "implicit", p.kn);
+    if (dmax->count() == 0) p.dmax = default_dmax(p.integrator == "implicit", p.stress > 0.0, p.kn);
     return std::nullopt;
 }
 
