@@ -169,9 +169,10 @@ public:
     /// linearly implicit over a step of strain `tau` (0: explicit), planned at rate
     /// `planned_rate`: the step in time, τ/planned_rate, is the one solved for, so that under
     /// stress control the velocities stay linear in the rate (MODEL.md section 9). Under rate
-    /// control pass the rate, or 1 with the step in time (a restart).
+    /// control pass the rate, or 1 with the step in time (a restart). Where the forces alone
+    /// carry an imposed stress the rate is ShearFlow's held rate (`rate_held`).
     /// \throws NumericalError if R_FU (+ τ K_C) is not positive definite, V is not finite, or
-    /// no positive rate carries an imposed stress.
+    /// the stress split has no positive s_H.
     Solution solve(const State& s, double tau, double planned_rate) {
         Solution sol;
         sol.tau_time = tau / planned_rate;
