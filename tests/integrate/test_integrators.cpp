@@ -3,6 +3,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "../support/restart.hpp"
+
 using namespace lubdyn;
 
 namespace {
@@ -111,16 +113,8 @@ TEMPLATE_TEST_CASE("integrators: a simulation rebuilt from what a checkpoint sto
     b.restore_clock(a.clock());
     b.restore_contact_states(a.contact_history());
     CHECK(b.velocity() == a.velocity());
-    for (int k = 0; k < 150; ++k) {
-        a.step();
-        b.step();
-    }
+    test::check_steps_alike(a, b, 150);
     CHECK(a.steps() == b.steps());
-    CHECK(a.time() == b.time());
-    CHECK(a.velocity() == b.velocity());
-    bool same = true;
-    for (std::size_t i = 0; i < a.positions().size(); ++i) same = same && a.positions()[i] == b.positions()[i];
-    CHECK(same);
     CHECK(a.contact_count() > 5);
 }
 

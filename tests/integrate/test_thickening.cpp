@@ -9,6 +9,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "../support/restart.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -196,14 +198,6 @@ TEMPLATE_TEST_CASE("stress control: a restart from what a checkpoint holds conti
     b.restore_contact_states(a.contact_history());
     CHECK(b.velocity() == a.velocity());
     CHECK(b.rate() == a.rate());
-    for (int k = 0; k < 40; ++k) {
-        a.step();
-        b.step();
-    }
-    CHECK(a.time() == b.time());
+    test::check_steps_alike(a, b, 40);
     CHECK(a.rate() == b.rate());
-    CHECK(a.velocity() == b.velocity());
-    bool same = true;
-    for (std::size_t i = 0; i < a.positions().size(); ++i) same = same && a.positions()[i] == b.positions()[i];
-    CHECK(same);
 }
