@@ -20,6 +20,7 @@
 #include <fstream>
 #include <optional>
 #include <sstream>
+#include <utility>
 
 namespace shear {
 
@@ -230,10 +231,22 @@ inline void write_angular(const std::filesystem::path& path, const lubdyn::Angul
     lubdyn::io::write_file(path, t.str());
 }
 
+// The factorizations and PCG or CG iterations of a linear solver, summed over its right-hand
+// sides; {0, 0} for one that keeps no counts (a squeeze-only system's).
+template <class L>
+std::pair<std::size_t, std::size_t> solver_counts(const L& s) {
+    if constexpr (requires { s.translational(); }) return solver_counts(s.translational());
+    else if constexpr (requires { s.factorizations(); s.iterations(); }) return {s.factorizations(), s.iterations()};
+    else return {0, 0};
+}
+
 template <class Sim>
 std::string summary_json(const Sim& sim, const Params& p, double kt, const std::string& contact_law,
                          const std::string& status, double wall, double steady_from, const lubdyn::SteadyAverager& avg,
                          std::size_t n_particles, double phi, std::size_t run_steps, std::size_t held_steps) {
+    const auto [f_plain, i_plain] = solver_counts(sim.velocity_solver().linear_solver());
+    const auto [f_implicit, i_implicit] = solver_counts(sim.velocity_solver().augmented_linear_solver());
+    const std::size_t factorizations = f_plain + f_implicit, iterations = i_plain + i_implicit;
     std::ostringstream j;
     auto param = [&](const char* name, const std::string& value, const char* unit, bool last = false) {
         j << "    " << json_string(name) << ": {\"value\": " << value << ", \"unit\": " << json_string(unit) << "}"
@@ -284,6 +297,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     j << "  \"wall_time_s\": " << json_number(wall) << ",\n  \"steps\": " << run_steps << ",\n  \"total_steps\": " << sim.steps()
       << ",\n  \"final_strain\": " << json_number(sim.strain()) << ",\n  \"time\": " << json_number(sim.time())
       << ",\n  \"neighbor_builds\": " << sim.neighbor_builds() << ",\n  \"held_rate_steps\": " << held_steps
+      << ",\n  \"factorizations\": " << factorizations << ",\n  \"solver_iterations\": " << iterations
       << ",\n  \"steps_per_second\": " << json_number(wall > 0 ? static_cast<double>(run_steps) / wall : std::nan(""))
       << ",\n  \"steady_state\": {\"from_strain\": " << json_number(steady_from)
       << ", \"strain_covered\": " << json_number(avg.covered()) << ", \"batch_width\": " << json_number(p.every)
