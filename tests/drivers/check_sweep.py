@@ -258,6 +258,35 @@ def main():
     if not drawn or f"{eta:.4g}" not in line or "stress control against rate control" not in r.stdout:
         fail(f"flow-curves: exit {r.returncode}, expected eta_r {eta:.4g} in the stress row: {r.stdout} {r.stderr}")
     print(f"check_sweep: flow-curves drew its figures, eta_r {eta:.4g} from the clock, and compared the controls")
+    s_shape(os.path.dirname(sys.argv[4]), work)
+
+
+def s_shape(scripts, work):
+    """flow-curves names where the stress-controlled rate falls as sigma rises: a made-up root
+    whose clocks run at rates 0.02, 0.01, 0.03 (noisy) for sigma 0.1, 0.2, 0.3, and one whose
+    rates rise."""
+    for name, rates, expect in (("s", (0.02, 0.01, 0.03), "sigma 0.1 -> 0.2: rate 0.02"),
+                                ("m", (0.01, 0.02, 0.03), "rises with sigma at every step")):
+        root = os.path.join(work, "made-up-" + name)
+        rows = []
+        for sigma, rate in zip((0.1, 0.2, 0.3), rates):
+            task = os.path.join(root, f"phi0.5_mu1_stress{sigma}_seed1")
+            os.makedirs(task, exist_ok=True)
+            write(os.path.join(task, "task.status"), "completed\n")
+            clock, t = ["strain,time"], 0.0
+            for k in range(21):  # every 0.1 strain, the rate 1 % off in alternate rows
+                clock.append(f"{0.1 * k:.6g},{t:.17g}")
+                t += 0.1 / (rate * (1.01 if k % 2 else 0.99))
+            write(os.path.join(task, "rheology.csv"), "\n".join(clock) + "\n")
+            rows.append(f"0.5,{sigma},,1,{sigma},0,{rate},0,0,0,0,0,1,0")
+        write(os.path.join(root, "ensemble.csv"),
+              "phi,stress,rate,window_from,shear_stress_mean,shear_stress_sem,rate_mean,rate_sem,eta_r_mean,eta_r_sem,"
+              "N1_over_sigma_mean,N1_over_sigma_sem,frictional_fraction_mean,frictional_fraction_sem\n" + "\n".join(rows) + "\n")
+        r = subprocess.run([os.path.join(scripts, "flow-curves"), root, os.path.join(root, "figures")],
+                           capture_output=True, text=True)
+        if r.returncode != 0 or expect not in r.stdout:
+            fail(f"flow-curves on the made-up {name} root: exit {r.returncode}, expected '{expect}': {r.stdout} {r.stderr}")
+    print("check_sweep: flow-curves names the stresses where the stress-controlled rate falls, and a monotonic curve")
 
 
 if __name__ == "__main__":
