@@ -8,13 +8,26 @@ LIMITS_DIR holds the runs of examples/thickening/limits.sh (mu0-phiPHI-sSEED, mu
 SWEEP_ROOT the tasks of flow_curve.toml (the stress-controlled runs at 0.01 and 100 F_CL/a^2).
 For eta_r, N1, Pi and N1/sigma: the mean over seeds of each run's steady-state mean, its
 standard error (the larger of the spread over seeds and the combined blocking errors), and the
-distance of each pair in combined standard errors.
+distance of each pair in combined standard errors; for the stress-controlled runs also eta_r
+from their clocks, the imposed stress over the time-averaged rate (scripts/flow-curves' estimate,
+which rows taken at a held rate do not bias).
 """
 import glob
+import importlib.machinery
+import importlib.util
 import json
 import math
 import os
 import sys
+
+
+def flow_curves():
+    """scripts/flow-curves as a module, for its time_viscosity."""
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts", "flow-curves")
+    loader = importlib.machinery.SourceFileLoader("flow_curves", path)
+    module = importlib.util.module_from_spec(importlib.util.spec_from_loader("flow_curves", loader))
+    loader.exec_module(module)
+    return module
 
 QUANTITIES = ("eta_r", "N1", "pressure", "N1_over_sigma")
 
@@ -38,6 +51,7 @@ def main():
     if len(sys.argv) != 4:
         sys.exit(__doc__)
     phi, limits, root = sys.argv[1:]
+    clock = flow_curves()
     pairs = ((f"mu0-phi{phi}-s*", f"phi{phi}_mu1_kn100000_stress0.01_seed*", "sigma = 1e-2 against mu = 0"),
              (f"mu1-phi{phi}-s*", f"phi{phi}_mu1_kn100000_stress100_seed*", "sigma = 1e2 against mu = 1"))
     for rate_independent, stress, what in pairs:
@@ -47,6 +61,11 @@ def main():
         for q in QUANTITIES:
             (ma, ea), (mb, eb) = a[q], b[q]
             print(f"  {q:>14}: {ma:10.4g} ± {ea:<8.2g} {mb:10.4g} ± {eb:<8.2g} {(mb - ma) / math.hypot(ea, eb):+.2f}")
+        sigma = stress.split("_stress")[1].split("_")[0]
+        mb, eb, n = (float(x) for x in clock.time_viscosity(root, {"phi": phi, "stress": sigma, "window_from": "1"}))
+        ma, ea = a["eta_r"]
+        print(f"  {'eta_r (clock)':>14}: {ma:10.4g} ± {ea:<8.2g} {mb:10.4g} ± {eb:<8.2g} {(mb - ma) / math.hypot(ea, eb):+.2f}"
+              f"  ({n:.0f} seeds)")
 
 
 if __name__ == "__main__":
