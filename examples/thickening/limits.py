@@ -22,7 +22,7 @@ import sys
 
 
 def flow_curves():
-    """scripts/flow-curves as a module, for its time_viscosity."""
+    """scripts/flow-curves as a module, for its time_viscosity and standard_errors."""
     path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts", "flow-curves")
     loader = importlib.machinery.SourceFileLoader("flow_curves", path)
     module = importlib.util.module_from_spec(importlib.util.spec_from_loader("flow_curves", loader))
@@ -60,11 +60,11 @@ def main():
         print(f"{what} (phi {phi}; {na} and {nb} seeds)")
         for q in QUANTITIES:
             (ma, ea), (mb, eb) = a[q], b[q]
-            print(f"  {q:>14}: {ma:10.4g} ± {ea:<8.2g} {mb:10.4g} ± {eb:<8.2g} {(mb - ma) / math.hypot(ea, eb):+.2f}")
+            print(f"  {q:>14}: {ma:10.4g} ± {ea:<8.2g} {mb:10.4g} ± {eb:<8.2g} {clock.standard_errors(mb - ma, ea, eb):+.2f}")
         sigma = stress.split("_stress")[1].split("_")[0]
         mb, eb, n = (float(x) for x in clock.time_viscosity(root, {"phi": phi, "stress": sigma, "window_from": "1"}))
         ma, ea = a["eta_r"]
-        print(f"  {'eta_r (clock)':>14}: {ma:10.4g} ± {ea:<8.2g} {mb:10.4g} ± {eb:<8.2g} {(mb - ma) / math.hypot(ea, eb):+.2f}"
+        print(f"  {'eta_r (clock)':>14}: {ma:10.4g} ± {ea:<8.2g} {mb:10.4g} ± {eb:<8.2g} {clock.standard_errors(mb - ma, ea, eb):+.2f}"
               f"  ({n:.0f} seeds)")
 
 
