@@ -34,10 +34,10 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     app.add_option("--kn", p.kn, "normal contact stiffness, units k0");
     app.add_option("--kt", p.kt, "tangential contact stiffness, units k0")->default_str("kn/2");
     app.add_option("--repulsion", p.repulsion,
-                   "amplitude F_R0 of the exponential repulsion F_R0 (a_i a_j/(a_i + a_j)) exp(-xi/lambda), units F0/a; "
+                   "amplitude F_R0 of the exponential repulsion F_R0 (a_i a_j/(a_i + a_j)) exp(-h/lambda) on the surface gap h, units F0/a; "
                    "with --critical-load, makes F0 the unit of force and the rate a variable (docs/thickening.md)")
         ->default_str("0 (none)");
-    app.add_option("--debye", p.debye, "Debye length lambda of the repulsion (reduced gap), in (0, 1]");
+    app.add_option("--debye", p.debye, "Debye length lambda of the repulsion, units a, in (0, 1]");
     app.add_option("--critical-load", p.critical_load,
                    "critical load F_CL, units F0: a contact is frictionless below it, Coulomb with "
                    "|F_t| <= mu (F_n - F_CL) above (needs --mu > 0)")

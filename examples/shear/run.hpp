@@ -263,7 +263,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     param("kn", json_number(p.kn), "k0 = 6 pi eta0 a gammadot");
     param("kt", json_number(contact_law == "coulomb" ? kt : std::nan("")), "k0");
     param("repulsion", json_number(p.repulsion), "F0/a");
-    param("debye", json_number(p.debye), "reduced gap");
+    param("debye", json_number(p.debye), "a");
     param("critical_load", json_number(p.critical_load), "F0");
     param("rate", json_number(p.rate > 0.0 ? p.rate : std::nan("")), "F0/(6 pi eta0 a^2)");
     param("stress", json_number(p.stress > 0.0 ? p.stress : std::nan("")), "F0/a^2");

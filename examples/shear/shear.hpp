@@ -20,7 +20,7 @@ struct Params {
     double kt = -1.0;  // < 0: kn/2
     // Rate-dependent forces (MODEL.md section 9): either makes F₀ the unit of force.
     double repulsion = 0.0;      // F_R⁰ of the exponential repulsion (units F₀/a); 0: none
-    double debye = 0.02;         // its Debye length λ (reduced gap)
+    double debye = 0.02;         // its Debye length λ (units a; the force decays on the surface gap)
     double critical_load = 0.0;  // F_CL (units F₀); 0: plain Coulomb friction
     double rate = 0.0;           // > 0: rate control at this γ̇ (units F₀/(6πη₀a²))
     double stress = 0.0;         // > 0: stress control at this σ_xy (units F₀/a²)

@@ -41,14 +41,14 @@ const Lubrication<SqueezeTangential> lub{.delta = 1e-3, .max_gap = 0.5};
 
 }  // namespace
 
-TEST_CASE("repulsion: the force is F_R0 a_i a_j/(a_i + a_j) exp(-xi/lambda), its contact value at contact, none beyond "
-          "the cut-off", "[thickening]") {
+TEST_CASE("repulsion: the force is F_R0 a_i a_j/(a_i + a_j) exp(-h/lambda) on the surface gap h, its contact value at "
+          "contact, none beyond the cut-off in reduced gap", "[thickening]") {
     const ExponentialRepulsion rep{.amplitude = 2.0, .debye_length = 0.05, .cutoff = 8.0};
     const Vec3 n = Vec3(1, 2, -2).normalized();
     const double ai = 1.0, aj = 1.4, contact = 2.0 * ai * aj / (ai + aj);
     for (double xi : {0.01, 0.05, 0.2, 0.39}) {
-        const PairGeometry g = pair_at(n, ai, aj, 0.5 * xi * (ai + aj));
-        CHECK(rep.magnitude(g) == Approx(contact * std::exp(-xi / 0.05)).epsilon(1e-14));
+        const double h = 0.5 * xi * (ai + aj);  // the surface gap, 1.2 ξ for this pair
+        CHECK(rep.magnitude(pair_at(n, ai, aj, h)) == Approx(contact * std::exp(-h / 0.05)).epsilon(1e-14));
     }
     CHECK(rep.magnitude(pair_at(n, ai, aj, -1e-3)) == Approx(contact).epsilon(1e-15));
     CHECK(rep.magnitude(pair_at(n, ai, aj, 0.5 * 0.41 * (ai + aj))) == 0.0);

@@ -31,15 +31,18 @@ struct NoPairForce {
     static constexpr void validate() {}
 };
 
-/// \brief The exponential double-layer repulsion F_R = F_R⁰ (a_i a_j/(a_i + a_j)) exp(−ξ/λ)
-/// for ξ > 0 and its contact value F_R⁰ a_i a_j/(a_i + a_j) for ξ ≤ 0, cut off (not shifted) at
-/// ξ = `cutoff` λ. With F_R⁰ = 0 it acts on no pair. Treated explicitly by every scheme: its
-/// stiffness F_R/λ is far below k_n, and a step moving a pair by less than λ resolves it.
+/// \brief The exponential double-layer repulsion F_R = F_R⁰ (a_i a_j/(a_i + a_j)) exp(−h/λ)
+/// for h > 0 and its contact value F_R⁰ a_i a_j/(a_i + a_j) for h ≤ 0, with h = |r| − a_i − a_j
+/// the surface gap (units a): λ is a length of the electrolyte, the same for every pair size,
+/// as in the reference code (MODEL.md section 9 writes the reduced gap ξ, equal to h only for
+/// two spheres of radius a). Cut off (not shifted) at ξ = `cutoff` λ, h = ā `cutoff` λ, as the
+/// reference code cuts it. With F_R⁰ = 0 it acts on no pair. Treated explicitly by every scheme:
+/// its stiffness F_R/λ is far below k_n, and a step moving a pair by less than λ resolves it.
 struct ExponentialRepulsion {
     static constexpr bool present = true;
     double amplitude = 1.0;      ///< F_R⁰, units F₀/a
-    double debye_length = 0.02;  ///< λ, a reduced gap
-    double cutoff = 10.0;        ///< range in Debye lengths (exp(−10) ≈ 4.5×10⁻⁵)
+    double debye_length = 0.02;  ///< λ, units a (the small radius)
+    double cutoff = 10.0;        ///< range as a reduced gap, in λ (the force there: exp(−10 ā) ≤ 4.5×10⁻⁵ of contact)
 
     void validate() const {
         require_non_negative("repulsion", amplitude);
@@ -50,7 +53,7 @@ struct ExponentialRepulsion {
     double magnitude(const PairGeometry& g) const {
         if (!(g.reduced_gap < range())) return 0.0;
         const double contact_value = amplitude * g.ai * g.aj / (g.ai + g.aj);
-        return g.reduced_gap <= 0.0 ? contact_value : contact_value * std::exp(-g.reduced_gap / debye_length);
+        return g.reduced_gap <= 0.0 ? contact_value : contact_value * std::exp(-g.gap / debye_length);
     }
 };
 
