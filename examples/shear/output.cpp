@@ -66,6 +66,20 @@ std::string json_string(const std::string& s) {
     return out + "\"";
 }
 
+std::string phase_seconds_json(const lubdyn::PhaseTimes& before, const lubdyn::PhaseTimes& after, double wall) {
+    const double phases[] = {after.neighbors - before.neighbors,         after.contacts - before.contacts,
+                             after.assembly - before.assembly,           after.analysis - before.analysis,
+                             after.factorization - before.factorization, after.solve - before.solve};
+    const char* names[] = {"neighbors", "contacts", "assembly", "analysis", "factorization", "solve"};
+    std::string j = "{";
+    double total = 0.0;
+    for (std::size_t k = 0; k < std::size(phases); ++k) {
+        j += json_string(names[k]) + ": " + json_number(phases[k]) + ", ";
+        total += phases[k];
+    }
+    return j + "\"other\": " + json_number(wall - total) + "}";
+}
+
 Progress::Progress(double target_strain, bool quiet)
     : target_(target_strain), quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0),
       start_(std::chrono::steady_clock::now()), last_(start_) {}

@@ -1,6 +1,7 @@
 // lubdyn-shear output: the rheology columns, a small JSON writer and the progress line.
 #pragma once
 
+#include <lubdyn/core/timing.hpp>
 #include <lubdyn/stress/averaging.hpp>
 #include <lubdyn/stress/observables.hpp>
 #include <lubdyn/stress/stress.hpp>
@@ -30,6 +31,10 @@ std::vector<std::string> column_names();
 /// Minimal JSON text building (numbers with full precision, NaN as null).
 std::string json_number(double v);
 std::string json_string(const std::string& s);
+
+/// Where a run's wall time went: the phases from `before` to `after` and the rest (stress, step
+/// control, output), in seconds, as a JSON object.
+std::string phase_seconds_json(const lubdyn::PhaseTimes& before, const lubdyn::PhaseTimes& after, double wall);
 
 /// A progress line on stderr at most every `interval` seconds.
 class Progress {

@@ -242,8 +242,9 @@ std::pair<std::size_t, std::size_t> solver_counts(const L& s) {
 
 template <class Sim>
 std::string summary_json(const Sim& sim, const Params& p, double kt, const std::string& contact_law,
-                         const std::string& status, double wall, double steady_from, const lubdyn::SteadyAverager& avg,
-                         std::size_t n_particles, double phi, std::size_t run_steps, std::size_t held_steps) {
+                         const std::string& status, double wall, const lubdyn::PhaseTimes& phases_before,
+                         double steady_from, const lubdyn::SteadyAverager& avg, std::size_t n_particles, double phi,
+                         std::size_t run_steps, std::size_t held_steps) {
     const auto [f_plain, i_plain] = solver_counts(sim.velocity_solver().linear_solver());
     const auto [f_implicit, i_implicit] = solver_counts(sim.velocity_solver().augmented_linear_solver());
     const std::size_t factorizations = f_plain + f_implicit, iterations = i_plain + i_implicit;
@@ -298,6 +299,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
       << ",\n  \"final_strain\": " << json_number(sim.strain()) << ",\n  \"time\": " << json_number(sim.time())
       << ",\n  \"neighbor_builds\": " << sim.neighbor_builds() << ",\n  \"held_rate_steps\": " << held_steps
       << ",\n  \"factorizations\": " << factorizations << ",\n  \"solver_iterations\": " << iterations
+      << ",\n  \"phase_seconds\": " << phase_seconds_json(phases_before, sim.times(), wall)
       << ",\n  \"steps_per_second\": " << json_number(wall > 0 ? static_cast<double>(run_steps) / wall : std::nan(""))
       << ",\n  \"steady_state\": {\"from_strain\": " << json_number(steady_from)
       << ", \"strain_covered\": " << json_number(avg.covered()) << ", \"batch_width\": " << json_number(p.every)
@@ -315,6 +317,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
 template <class Sim>
 int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law, const lubdyn::io::CheckpointRecord& resumed) {
     const auto wall_start = std::chrono::steady_clock::now();
+    const lubdyn::PhaseTimes phases_before = sim.times();
     const double start = sim.strain(), target = start + p.strain;
     double steady_from = start + (p.steady_from >= 0.0 ? p.steady_from : 0.5 * p.strain);
     const double tolerance = 1e-12 * std::max(1.0, std::abs(target));
@@ -494,7 +497,7 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law, 
         });
     }
     attempt("summary.json", [&] {
-        lubdyn::io::write_file(out("summary.json"), summary_json(sim, p, kt, contact_law, status, wall, steady_from, avg, n, phi,
+        lubdyn::io::write_file(out("summary.json"), summary_json(sim, p, kt, contact_law, status, wall, phases_before, steady_from, avg, n, phi,
                                                            sim.steps() - steps_before, held_steps));
     });
     std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, angular.csv, final.conf, "

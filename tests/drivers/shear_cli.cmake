@@ -48,6 +48,10 @@ file(READ ${WORK}/solver-reuse/summary.json summary)
 if(NOT summary MATCHES "\"factorizations\": [1-9]")
   message(FATAL_ERROR "--solver reuse: summary.json counts no factorization:\n${summary}")
 endif()
+# ... and says where the wall time went: the factorizations took some of it.
+if(NOT summary MATCHES "\"phase_seconds\": {\"neighbors\": [0-9][^}]*\"factorization\": [0-9.e-]*[1-9][^}]*\"other\": ")
+  message(FATAL_ERROR "--solver reuse: summary.json has no phase_seconds with a factorization time:\n${summary}")
+endif()
 if(PETSC)
   execute_process(COMMAND ${SHEAR} --n 60 --phi 0.5 --strain 0.004 --every 0.002 --solver amg
                   --out ${WORK}/solver-amg --quiet RESULT_VARIABLE rc)
