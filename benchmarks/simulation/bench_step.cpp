@@ -91,6 +91,39 @@ double peak_rss_mb() {
     return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
+// Steps `sim` for the benchmark's iterations and sets the counters: steps/s, strain/h, the share
+// of the wall time in each phase, refactorizations, the factor's size, iterations per step and
+// the peak memory.
+template <class Sim>
+void measure_steps(benchmark::State& state, Sim& sim) {
+    // Both linear solvers count: R_FU's, and R_FU + h K_C's for linearly implicit springs.
+    const auto& vs = sim.velocity_solver();
+    auto solver_sum = [&](auto of) { return of(vs.linear_solver()) + of(vs.augmented_linear_solver()); };
+    auto factorizations_of = [](const auto& s) { return factorizations(s); };
+    auto iterations_of = [](const auto& s) { return iterations(s); };
+    const PhaseTimes before = sim.times();
+    const double factorizations0 = solver_sum(factorizations_of), iterations0 = solver_sum(iterations_of);
+    const double strain0 = sim.strain();
+    const auto steps0 = sim.steps();
+    const auto wall0 = std::chrono::steady_clock::now();
+    for (auto _ : state) sim.step();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    const PhaseTimes t = sim.times();
+    const double steps = static_cast<double>(sim.steps() - steps0);
+    state.counters["steps/s"] = steps / wall;
+    state.counters["strain/h"] = (sim.strain() - strain0) / wall * 3600.0;
+    state.counters["neighbors%"] = 100.0 * (t.neighbors - before.neighbors) / wall;
+    state.counters["contacts%"] = 100.0 * (t.contacts - before.contacts) / wall;
+    state.counters["assembly%"] = 100.0 * (t.assembly - before.assembly) / wall;
+    state.counters["analysis%"] = 100.0 * (t.analysis - before.analysis) / wall;
+    state.counters["factor%"] = 100.0 * (t.factorization - before.factorization) / wall;
+    state.counters["solve%"] = 100.0 * (t.solve - before.solve) / wall;
+    state.counters["refactorizations"] = solver_sum(factorizations_of) - factorizations0;
+    state.counters["factor_MB"] = factor_nonzeros(vs.linear_solver()) * 8e-6;
+    state.counters["iterations/step"] = (solver_sum(iterations_of) - iterations0) / steps;
+    state.counters["peak_MB"] = peak_rss_mb();
+}
+
 template <class Contact, class Solver, class Scheme = Euler, class Model = SqueezeTangential>
 void BM_Step(benchmark::State& state) {
     const auto n = static_cast<std::size_t>(state.range(0));
@@ -101,29 +134,7 @@ void BM_Step(benchmark::State& state) {
     Simulation sim(bench::large_start(n, phi), Lubrication<Model>{}, contact, Scheme{},
                    MaxDisplacement{.d_max = 5e-4}, Solver::make(threads));
     for (int k = 0; k < 20; ++k) sim.step();
-    const PhaseTimes before = sim.times();
-    const double factorizations0 = factorizations(sim.velocity_solver().linear_solver());
-    const double iterations0 = iterations(sim.velocity_solver().linear_solver());
-    const double strain0 = sim.strain();
-    const auto steps0 = sim.steps();
-    const auto wall0 = std::chrono::steady_clock::now();
-    for (auto _ : state) sim.step();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    const PhaseTimes t = sim.times();
-    const double total = wall;
-    state.counters["steps/s"] = static_cast<double>(sim.steps() - steps0) / wall;
-    state.counters["strain/h"] = (sim.strain() - strain0) / wall * 3600.0;
-    state.counters["neighbors%"] = 100.0 * (t.neighbors - before.neighbors) / total;
-    state.counters["contacts%"] = 100.0 * (t.contacts - before.contacts) / total;
-    state.counters["assembly%"] = 100.0 * (t.assembly - before.assembly) / total;
-    state.counters["analysis%"] = 100.0 * (t.analysis - before.analysis) / total;
-    state.counters["factor%"] = 100.0 * (t.factorization - before.factorization) / total;
-    state.counters["solve%"] = 100.0 * (t.solve - before.solve) / total;
-    state.counters["refactorizations"] = factorizations(sim.velocity_solver().linear_solver()) - factorizations0;
-    state.counters["factor_MB"] = factor_nonzeros(sim.velocity_solver().linear_solver()) * 8e-6;
-    state.counters["iterations/step"] =
-        (iterations(sim.velocity_solver().linear_solver()) - iterations0) / static_cast<double>(sim.steps() - steps0);
-    state.counters["peak_MB"] = peak_rss_mb();
+    measure_steps(state, sim);
     const char* model = std::is_same_v<Model, SqueezeTangential> ? "" : std::is_same_v<Model, SqueezeOnly> ? " squeeze" : " none";
     state.SetLabel(std::string(std::is_same_v<Contact, Coulomb> ? "mu=1" : "mu=0") + " threads=" + std::to_string(threads) +
                    solver_name<Solver>() +
@@ -148,6 +159,29 @@ BENCHMARK_TEMPLATE(BM_Step, Coulomb, Reuse)->ArgsProduct({{500, 1000}, {50, 56},
 BENCHMARK_TEMPLATE(BM_Step, Frictionless, Reuse, LinearlyImplicitEuler)->ArgsProduct({{500, 1000}, {56}, {1}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_TEMPLATE(BM_Step, Coulomb, Reuse, LinearlyImplicitEuler)->ArgsProduct({{500, 1000}, {50, 56}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+
+// Stress control against rate control (docs/thickening.md, "Cost"): N = 150 and 500 at φ = 0.56,
+// critical-load friction (F_CL = F₀, μ = 1) with k_n = 10⁵ σa, k_t = k_n/2 for σ = 0.01 F₀/a²
+// (`--scale-stiffness` under `--stress 0.01`), linearly implicit springs at d_max 5×10⁻⁴ (the
+// `--stress` default) and 4×10⁻³ (the second argument, in 10⁻⁴ a), the reused factor, one
+// thread, 200 warm-up steps from a generated start.
+// Rate control runs at γ̇ = 0.0074 F₀/(6πη₀a²), the stress-controlled runs' mean rate there, with
+// the same springs. The target: a stress-controlled step at most 1.3× a rate-controlled one.
+template <bool ImposedStress>
+void BM_FlowControl(benchmark::State& state) {
+    const double sigma = 0.01;
+    const Coulomb contact{.kn = 1e5 * sigma, .kt = 0.5e5 * sigma, .mu = 1.0, .critical_load = 1.0};
+    const ShearFlow flow = ImposedStress ? ShearFlow::imposed_stress(sigma) : ShearFlow::imposed_rate(0.0074);
+    Simulation sim(bench::large_start(static_cast<std::size_t>(state.range(0)), 0.56), Lubrication<SqueezeTangential>{}, contact,
+                   LinearlyImplicitEuler{}, MaxDisplacement{.d_max = 1e-4 * static_cast<double>(state.range(1))},
+                   Reuse::make(1), SimulationOptions{.flow = flow});
+    for (int k = 0; k < 200; ++k) sim.step();
+    measure_steps(state, sim);
+    state.counters["rate"] = sim.rate();
+    state.SetLabel(ImposedStress ? "stress 0.01" : "rate 0.0074");
+}
+BENCHMARK_TEMPLATE(BM_FlowControl, false)->ArgsProduct({{150, 500}, {5, 40}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(BM_FlowControl, true)->ArgsProduct({{150, 500}, {5, 40}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 // N = 1000 and 4000 at φ = 0.56, one thread: the full scene (friction, tangential lubrication),
 // the frictionless one, squeeze-only lubrication (translations factorized alone), and no
