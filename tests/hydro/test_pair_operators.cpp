@@ -80,6 +80,18 @@ TEMPLATE_TEST_CASE("pair operators: reciprocity of force from strain and stressl
     }
 }
 
+TEMPLATE_TEST_CASE("pair operators: the closed form of E : (S_1 + S_2) at rest is the contraction of the stresslets",
+                   "[hydro]", SqueezeOnly, SqueezeTangential) {
+    std::mt19937_64 rng(8);
+    for (double aj : {1.0, 1.4, 0.6}) {
+        const auto op = random_pair<TestType>(rng, 1.0, aj, 0.05);
+        const Mat3 E = test::random_traceless_symmetric(rng);
+        const double contraction = contract(op.stresslet(0, PairMotion{}, E, Trace::keep), E) +
+                                   contract(op.stresslet(1, PairMotion{}, E, Trace::keep), E);
+        CHECK(op.rest_stresslet_contraction(E) == Approx(contraction).epsilon(1e-13));
+    }
+}
+
 TEMPLATE_TEST_CASE("pair operators: frame invariance under rotation", "[hydro]", SqueezeOnly, SqueezeTangential) {
     std::mt19937_64 rng(4);
     const Lubrication<TestType> lub{};

@@ -144,6 +144,24 @@ TEMPLATE_TEST_CASE("stress control: the stress is affine in the rate, and the ra
     CHECK(sim.frictional_count() <= sim.contact_count());
 }
 
+TEST_CASE("stress control: in a monolayer too, the rate solved for is the one whose stress was imposed", "[thickening]") {
+    // The split takes the non-contacting pairs' stresslets through R_FE : E∞ (reciprocity); in 2D
+    // R_FE : E∞ and V keep only (U_x, U_y, Ω_z).
+    const Coulomb law{.kn = 2e3, .kt = 1e3, .mu = 1.0, .critical_load = 0.5};
+    const ExponentialRepulsion rep{.amplitude = 1.0, .debye_length = 0.05};
+    auto make = [&](const Configuration<2>& c, const ShearFlow& flow) {
+        return Simulation(c, lub, law, Euler{}, MaxDisplacement{.d_max = 1e-3}, CholmodSolver{},
+                          SimulationOptions{.flow = flow}, rep);
+    };
+    auto sheared = make(init::random_bidisperse<2>({.n = 40, .phi = 0.75, .seed = 52}), ShearFlow::imposed_rate(2.0));
+    for (int k = 0; k < 200 && sheared.contact_count() < 8; ++k) sheared.step();
+    const Configuration<2> config = sheared.configuration();  // touching pairs, their springs unstretched
+    const auto at_rate = make(config, ShearFlow::imposed_rate(2.0));
+    REQUIRE(at_rate.contact_count() > 0);
+    const auto sim = make(config, ShearFlow::imposed_stress(shear_stress_of(at_rate)));
+    CHECK(sim.rate() == Approx(2.0).epsilon(1e-10));
+}
+
 TEST_CASE("stress control: bad flow parameters are refused by name, and a stress the forces alone exceed holds the "
           "rate", "[thickening]") {
     CHECK_THROWS_WITH(ShearFlow::imposed_stress(-1.0), Catch::Contains("stress") && Catch::Contains("-1"));

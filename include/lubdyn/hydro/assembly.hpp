@@ -10,6 +10,12 @@
 
 namespace lubdyn {
 
+/// \brief The lubrication of a pair in range (`lub.active(g.reduced_gap)`).
+template <LubricationModel M>
+PairLubrication<M> pair_lubrication(const Lubrication<M>& lub, const PairGeometry& g) {
+    return PairLubrication<M>(g.n, PairScalars<M>(g.ai, g.aj, lub.gap_functions(g.reduced_gap)));
+}
+
 /// \brief Calls `f(pair_index, geometry, lubrication)` for every pair in lubrication range
 /// (ξ < ξ_max, contacts included). The one loop that assembly, forces and stress share.
 template <int D, LubricationModel M, class F>
@@ -19,8 +25,7 @@ void for_each_lubricated_pair(const Lubrication<M>& lub, const LeesEdwardsBox<D>
     for (std::size_t k = 0; k < pairs.size(); ++k) {
         const PairGeometry g = pair_geometry(box, positions, radii, pairs[k]);
         if (!lub.active(g.reduced_gap)) continue;
-        const PairLubrication<M> op(g.n, PairScalars<M>(g.ai, g.aj, lub.gap_functions(g.reduced_gap)));
-        f(k, g, op);
+        f(k, g, pair_lubrication(lub, g));
     }
 }
 
@@ -43,13 +48,21 @@ typename ResistanceMatrix<D>::Block drag_block(double a) {
     return restrict_block<D>(Mat6(d.asDiagonal()));
 }
 
+/// \brief A visitor of the assembly's lubricated pairs that does nothing.
+struct NoPairVisit {
+    template <class... A>
+    constexpr void operator()(const A&...) const {}
+};
+
 /// \brief Writes R_FU for the configuration into `R` (pattern from `pairs`, kept when they are
-/// unchanged) and R_FE : E into `strain_force` (dofs per particle).
-template <int D, LubricationModel M>
+/// unchanged) and R_FE : E into `strain_force` (dofs per particle), and hands each lubricated
+/// pair to `visit(pair_index, geometry, lubrication)`, so that what else needs the pairs'
+/// lubrication of this configuration takes it from the same pass.
+template <int D, LubricationModel M, class Visit = NoPairVisit>
 void assemble_resistance(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box,
                          std::span<const Vec3> positions, std::span<const double> radii,
                          std::span<const Pair> pairs, const Mat3& E, ResistanceMatrix<D>& R,
-                         Eigen::VectorXd& strain_force) {
+                         Eigen::VectorXd& strain_force, Visit&& visit = {}) {
     constexpr int dofs = Dim<D>::dofs;
     R.set_pattern(positions.size(), pairs);
     R.set_zero();
@@ -57,7 +70,7 @@ void assemble_resistance(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box
     for (std::size_t i = 0; i < positions.size(); ++i) R.add_diagonal(i, drag_block<D>(radii[i]));
     if constexpr (!Lubrication<M>::lubricated) return;  // R_FU is the drag, R_FE : E∞ = 0
     for_each_lubricated_pair(lub, box, positions, radii, pairs,
-                             [&](std::size_t k, const PairGeometry&, const PairLubrication<M>& op) {
+                             [&](std::size_t k, const PairGeometry& g, const PairLubrication<M>& op) {
         const Pair& p = pairs[k];
         R.add_diagonal(p.i, restrict_block<D>(op.block(0, 0)));
         R.add_diagonal(p.j, restrict_block<D>(op.block(1, 1)));
@@ -67,6 +80,7 @@ void assemble_resistance(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box
             const Vec6 fe = op.strain_force(alpha, E);
             for (int c = 0; c < dofs; ++c) strain_force[idx[alpha] * dofs + c] += fe[dof_component<D>(c)];
         }
+        visit(k, g, op);
     });
 }
 

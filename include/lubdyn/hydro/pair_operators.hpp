@@ -99,6 +99,21 @@ public:
         return s;
     }
 
+    /// \brief E : (S_1 + S_2) for the strain E alone (no motion), E traceless: the contraction of
+    /// `stresslet` at rest in closed form, Σ_αβ (3/2) X^M (n·E·n)² + 2 Y^M (|E n|² − (n·E·n)²).
+    double rest_stresslet_contraction(const Mat3& E) const {
+        const Vec3 En = E * n_;
+        const double nEn = n_.dot(En);
+        double xm = 0.0, ym = 0.0;
+        for (int alpha = 0; alpha < 2; ++alpha) {
+            for (int beta = 0; beta < 2; ++beta) {
+                xm += s_.XM[alpha][beta];
+                if constexpr (Lubrication<M>::tangential) ym += s_.YM[alpha][beta];
+            }
+        }
+        return 1.5 * xm * nEn * nEn + 2.0 * ym * (En.squaredNorm() - nEn * nEn);
+    }
+
     const Vec3& normal() const { return n_; }
     const PairScalars<M>& scalars() const { return s_; }
 

@@ -195,13 +195,18 @@ public:
                 add(forces, p.j, -f, Vec3::Zero());
             });
         }
-        if (sol.tau_time > 0.0) {
-            assemble_implicit(s, springs);
-        } else {
-            solver_.update(s.config.box, positions(s), radii(s), pairs_.pairs());
-        }
-        // Rate control: one right-hand side. Stress control: the flow's and the forces' apart.
+        // Rate control: one right-hand side. Stress control: the flow's and the forces' apart,
+        // and the assembly's pass sums the pairs' stresslets at rest for the split.
         const bool split = flow_.stress_controlled();
+        double strain_stresslet = 0.0;
+        auto visit = [&](std::size_t, const PairGeometry& g, const PairLubrication<M>& op) {
+            if (split) strain_stresslet += strain_stresslet_xy(g, op);
+        };
+        if (sol.tau_time > 0.0) {
+            assemble_implicit(s, springs, visit);
+        } else {
+            solver_.update(s.config.box, positions(s), radii(s), pairs_.pairs(), visit);
+        }
         Eigen::MatrixXd x(forces.size(), split ? 2 : 1);
         {
             Eigen::VectorXd driven = split ? Eigen::VectorXd(Eigen::VectorXd::Zero(forces.size()))
@@ -215,7 +220,7 @@ public:
         } else {
             solver_.solve(x);
         }
-        const ShearStressSplit stress = split ? shear_stress_split_of(s, x, springs) : ShearStressSplit{};
+        const ShearStressSplit stress = split ? shear_stress_split_of(s, x, springs, strain_stresslet) : ShearStressSplit{};
         sol.rate = flow_.rate(stress.s_H, stress.s_C);
         sol.rate_held = flow_.held(sol.rate, stress.s_H);
         sol.v = split ? Eigen::VectorXd(x.col(0) + x.col(1) / sol.rate) : Eigen::VectorXd(x.col(0));
@@ -379,9 +384,10 @@ private:
 
     // R_FU + τ_t K_C: the springs' stiffness joins R_FU's blocks (MODEL.md section 6); R_FU's
     // own factorization waits for the split.
-    void assemble_implicit(const State& s, const std::vector<Spring>& springs) {
+    template <class Visit>
+    void assemble_implicit(const State& s, const std::vector<Spring>& springs, Visit&& visit) {
         const auto pairs = pairs_.pairs();
-        solver_.assemble(s.config.box, positions(s), radii(s), pairs);
+        solver_.assemble(s.config.box, positions(s), radii(s), pairs, visit);
         solver_.update_augmented(s.config.box, positions(s), radii(s), pairs, [&](ResistanceMatrix<D>& A) {
             for (const Spring& sp : springs) {
                 A.add_diagonal(pairs[sp.k].i, restrict_block<D>(sp.tauK.template topLeftCorner<6, 6>()));
@@ -411,11 +417,13 @@ private:
     }
 
     // Stress control: the shear stress of the solution is affine in 1/γ̇, s_H + s_C/γ̇ (units
-    // η₀γ̇), with the flow's solution x.col(0) and the forces' x.col(1), both taken in one pass
-    // over the pairs; ShearFlow takes from it the rate that carries the imposed stress. With
+    // η₀γ̇), with the flow's solution x.col(0) and the forces' x.col(1): the non-contacting
+    // pairs' stresslets through R_FE : E∞ and the assembly's `strain_stresslet`, the contacts
+    // visited (`shear_stress_split`); ShearFlow takes from it the rate that carries the imposed stress. With
     // implicit springs a spring's end-of-step force is affine in 1/γ̇ as well: its flow part is
     // its value at 1/γ̇ = 0.
-    ShearStressSplit shear_stress_split_of(const State& s, const Eigen::MatrixXd& x, const std::vector<Spring>& springs) const {
+    ShearStressSplit shear_stress_split_of(const State& s, const Eigen::MatrixXd& x, const std::vector<Spring>& springs,
+                                           double strain_stresslet) const {
         const Eigen::VectorXd v_flow = x.col(0), v_forces = x.col(1);
         const ContactHistory<ContactForce> flow_ends = end_of_step_springs(springs, v_flow, 0.0, nullptr);
         const ContactHistory<ContactForce> unit_ends = end_of_step_springs(springs, v_flow + v_forces, 1.0, nullptr);
@@ -432,8 +440,9 @@ private:
         auto pair_forces = [&](auto&& visit) {
             for_each_pair_force(s, [&](const Pair&, const PairGeometry& g, const Vec3& f) { visit(g, f); });
         };
-        return shear_stress_split(solver_.lubrication(), s.config.box, positions(s), radii(s), pairs_.pairs(), v_flow,
-                                  v_forces, flow_contact_force, forces_contact_force, pair_forces);
+        return shear_stress_split(solver_.lubrication(), s.config.box, positions(s), radii(s), pairs_.pairs(),
+                                  solver_.strain_force(), strain_stresslet, v_flow, v_forces, flow_contact_force,
+                                  forces_contact_force, pair_forces);
     }
 
     static ContactForce scaled(const ContactForce& f, double scale) { return {scale * f.normal, scale * f.tangential}; }

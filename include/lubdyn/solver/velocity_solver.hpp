@@ -49,21 +49,24 @@ public:
         lub_.validate();
     }
 
-    /// \brief Assembles R_FU and R_FE : E∞ and factorizes.
+    /// \brief Assembles R_FU and R_FE : E∞ and factorizes; `visit` sees each lubricated pair
+    /// of the assembly (`assemble_resistance`).
     /// \throws NumericalError naming the particle (and its pairs) where R_FU is not positive
     /// definite, for example at non-finite positions.
+    template <class Visit = NoPairVisit>
     void update(const LeesEdwardsBox<D>& box, std::span<const Vec3> positions, std::span<const double> radii,
-                std::span<const Pair> pairs) {
-        assemble(box, positions, radii, pairs);
+                std::span<const Pair> pairs, Visit&& visit = {}) {
+        assemble(box, positions, radii, pairs, visit);
         factorize(box, positions, radii, pairs);
     }
 
     /// \brief Assembles R_FU and R_FE : E∞ without factorizing: for a step that solves only
     /// R_FU + A (`update_augmented`), R_FU's factorization can wait until it is needed.
+    template <class Visit = NoPairVisit>
     void assemble(const LeesEdwardsBox<D>& box, std::span<const Vec3> positions, std::span<const double> radii,
-                  std::span<const Pair> pairs) {
+                  std::span<const Pair> pairs, Visit&& visit = {}) {
         ScopedTimer t(times_.assembly);
-        assemble_resistance(lub_, box, positions, radii, pairs, shear_rate_of_strain(), R_, strain_force_);
+        assemble_resistance(lub_, box, positions, radii, pairs, shear_rate_of_strain(), R_, strain_force_, visit);
         factorized_ = false;
     }
 

@@ -176,38 +176,56 @@ struct ShearStressSplit {
     double s_H = 0.0, s_C = 0.0;
 };
 
-/// \brief The split of σ_xy in one pass over the pairs: velocities `v_flow` (V_H¹) and
-/// `v_forces` (V_F), the contact (spring) force on i of each part, `flow_contact_force(pair,
-/// geometry)` and `forces_contact_force(pair, geometry)`, and the pair forces beside the
-/// contacts at their F₀ values: `pair_forces(visit)` calls `visit(geometry, force on i)` for
-/// each pair one acts on. The terms are those of `compute_stress`, each taken once for each
-/// part, and only their xy components.
+/// \brief E : (S_i + S_j) of a pair's stresslets for the imposed strain alone (E∞ at unit
+/// rate, so the xy part), units F₀a: its share of σ_xy at rest; 0 for a contacting pair, whose
+/// stress is the virial of its force. `shear_stress_split` takes their sum.
+template <LubricationModel M>
+double strain_stresslet_xy(const PairGeometry& g, const PairLubrication<M>& op) {
+    return g.in_contact() ? 0.0 : op.rest_stresslet_contraction(shear_rate_of_strain());
+}
+
+/// \brief The split of σ_xy: velocities `v_flow` (V_H¹) and `v_forces` (V_F), the contact
+/// (spring) force on i of each part, `flow_contact_force(pair, geometry)` and
+/// `forces_contact_force(pair, geometry)`, and the pair forces beside the contacts at their F₀
+/// values: `pair_forces(visit)` calls `visit(geometry, force on i)` for each pair one acts on.
+/// The terms are those of `compute_stress`, only their xy components. The non-contacting pairs
+/// need no pass here: by reciprocity (MODEL.md section 3: the stresslet from U and the force
+/// from E∞ share G and H, transposed) E∞ : S of a pair's motion is −(R_FE : E∞)·V over its two
+/// particles, so their velocity part is −(R_FE : E∞)·V less that of the contacting pairs, with
+/// `strain_force` the solve's R_FE : E∞ at unit rate; `strain_stresslet` is their stresslets'
+/// part at rest, the sum of `strain_stresslet_xy` over the pairs (taken in the assembly's pass).
+/// Only the contacting pairs, whose stress is the virial of their force, are visited.
 template <int D, LubricationModel M, class FlowContactForce, class ForcesContactForce, class PairForces>
 ShearStressSplit shear_stress_split(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box,
                                     std::span<const Vec3> positions, std::span<const double> radii,
-                                    std::span<const Pair> pairs, const Eigen::VectorXd& v_flow,
+                                    std::span<const Pair> pairs, const Eigen::VectorXd& strain_force,
+                                    double strain_stresslet, const Eigen::VectorXd& v_flow,
                                     const Eigen::VectorXd& v_forces, FlowContactForce&& flow_contact_force,
                                     ForcesContactForce&& forces_contact_force, PairForces&& pair_forces) {
     const Mat3 E = shear_rate_of_strain();
     const Mat3 zero = Mat3::Zero();
     auto virial_xy = [](const Vec3& r, const Vec3& f) { return 0.5 * (r.x() * f.y() + r.y() * f.x()); };
-    auto stresslets_xy = [](const Mat3& si, const Mat3& sj) { return 0.5 * (si(0, 1) + si(1, 0) + sj(0, 1) + sj(1, 0)); };
-    ShearStressSplit sum;
-    for_each_lubricated_pair(lub, box, positions, radii, pairs,
-                             [&](std::size_t k, const PairGeometry& g, const PairLubrication<M>& op) {
+    // (R_FE : E∞)·V over a contacting pair's particles: its share of −(R_FE : E∞)·V to take back.
+    auto strain_work = [](const Vec6 (&fe)[2], const PairMotion& m) {
+        double w = 0.0;
+        for (int a = 0; a < 2; ++a) w -= fe[a].template head<3>().dot(m.dU[a]) + fe[a].template tail<3>().dot(m.dOmega[a]);
+        return w;
+    };
+    ShearStressSplit sum{strain_stresslet - strain_force.dot(v_flow), -strain_force.dot(v_forces)};
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+        const PairGeometry g = pair_geometry(box, positions, radii, pairs[k]);
+        if (!g.in_contact()) continue;
         const Pair& p = pairs[k];
+        const PairLubrication<M> op = pair_lubrication(lub, g);
+        const Vec6 fe[2] = {op.strain_force(0, E), op.strain_force(1, E)};
         const PairMotion mh = pair_motion<D>(v_flow, p), mf = pair_motion<D>(v_forces, p);
-        if (g.in_contact()) {
-            sum.s_H += virial_xy(g.r, op.force(0, mh, E).template head<3>() + flow_contact_force(p, g).total());
-            sum.s_C += virial_xy(g.r, op.force(0, mf, zero).template head<3>() + forces_contact_force(p, g).total());
-        } else {
-            sum.s_H += stresslets_xy(op.stresslet(0, mh, E, Trace::keep), op.stresslet(1, mh, E, Trace::keep));
-            sum.s_C += stresslets_xy(op.stresslet(0, mf, zero, Trace::keep), op.stresslet(1, mf, zero, Trace::keep));
-        }
-    });
+        sum.s_H += virial_xy(g.r, op.force(0, mh, E).template head<3>() + flow_contact_force(p, g).total()) + strain_work(fe, mh);
+        sum.s_C += virial_xy(g.r, op.force(0, mf, zero).template head<3>() + forces_contact_force(p, g).total()) +
+                   strain_work(fe, mf);
+    }
     pair_forces([&](const PairGeometry& g, const Vec3& f) { sum.s_C += virial_xy(g.r, f); });
     const double scale = 6.0 * std::numbers::pi / box.volume();
-    return {2.0 * shear_rate_of_strain()(0, 1) + scale * sum.s_H, scale * sum.s_C};
+    return {2.0 * E(0, 1) + scale * sum.s_H, scale * sum.s_C};
 }
 
 /// \brief Each particle's part of the particle stress, split as σ_H and σ_C are: `hydro`, the
