@@ -10,8 +10,10 @@
 #   reference/data_D3N200VF0.45Bidi1.4_0.5Cubic_1_repulsive_stress_stress5r.dat.
 # - rate-controlled at rate 0.2 (repulsive.txt): from the first frame of
 #   reference/par_D3N200VF0.45Bidi1.4_0.5Cubic_1_repulsive_rate0.2r*.dat (its particle positions,
-#   6 digits; the run's own start is a binary file), delta = 1e-3, k_n = 10^4 and k_t = 6000 F0/a;
-#   compared with reference/data_D3N200VF0.45Bidi1.4_0.5Cubic_1_repulsive_rate0.2r.dat.
+#   6 digits; the run's own start is a binary file), delta = 0.01 (the output's: the stored
+#   repulsive.txt says 1e-3, whose lubrication part of eta_r - 1 is 6.6 % above the output's),
+#   k_n = 10^4 and k_t = 6000 F0/a; compared with
+#   reference/data_D3N200VF0.45Bidi1.4_0.5Cubic_1_repulsive_rate0.2r.dat.
 # The reference has the gradient along z: its positions are read with y and z swapped. Its stress
 # and viscosity leave out the solvent (its viscosity column is lubdyn's eta_r - 1, its imposed
 # stress the particles' share), so the stress-controlled run is rerun at the reference's rate at
