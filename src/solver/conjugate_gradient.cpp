@@ -194,7 +194,7 @@ void ConjugateGradient::factorize(const SymmetricCsc& a) {
     }
 }
 
-void ConjugateGradient::solve(Eigen::MatrixXd& b) {
+void ConjugateGradient::solve(Eigen::MatrixXd& b, std::span<const double> relaxation) {
     Impl& m = *impl_;
     if (!m.ready) throw NumericalError("ConjugateGradient::solve called before factorize");
     m.x.resize(b.rows(), b.cols());
@@ -205,7 +205,8 @@ void ConjugateGradient::solve(Eigen::MatrixXd& b) {
     auto precondition = [&](const Eigen::MatrixXd& r, const std::vector<Eigen::Index>& cols, Eigen::MatrixXd& z) {
         m.precondition(r, cols, z);
     };
-    const PcgResult result = pcg(multiply_by, precondition, b, m.x, m.options.tolerance, m.options.max_iterations, m.work);
+    const PcgResult result = pcg(multiply_by, precondition, b, m.x, m.options.tolerance, m.options.max_iterations, m.work,
+                                  relaxation);
     m.iterations += result.iterations;
     ++m.solves;
     if (!result.converged) {

@@ -6,6 +6,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <array>
+#include <span>
+#include <tuple>
+
 using namespace lubdyn;
 
 TEST_CASE("reused factorization: PCG solutions match fresh direct solves along a trajectory", "[solver]") {
@@ -59,6 +63,57 @@ TEMPLATE_TEST_CASE("iterative solvers: at the default tolerance V stays within i
     } else {
         CHECK(s.pcg_solves() > 0);  // how many depends on timings
     }
+}
+
+TEMPLATE_TEST_CASE("iterative solvers: a relaxed column is solved only to its looser tolerance, the others to theirs",
+                   "[solver]", ReusedFactorization<CholmodSolver>, CgWithFallback) {
+    // Two solvers through the same two configurations; the second solve of one relaxes its
+    // second column 10³-fold (stress control's forces column, ShearSystem::solve).
+    const auto c = init::random_bidisperse<3>({.n = 80, .phi = 0.5, .seed = 14});
+    PairList<3> list;
+    list.build(c.box, c.particles.position, c.particles.radius);
+    auto moved = c;
+    for (std::size_t k = 0; k < moved.particles.size(); ++k) {
+        moved.particles.position[k] = moved.box.wrap(moved.particles.position[k] + 0.002 * Vec3(std::cos(k), std::sin(k), 0.5));
+    }
+    REQUIRE_FALSE(list.needs_rebuild(moved.box, moved.particles.position));
+    const double tolerance = 1e-6, relaxed = 1e3;
+    auto iterations = [](const auto& s) {
+        if constexpr (requires { s.fallbacks(); }) return s.iterative().iterations();
+        else return s.iterations();
+    };
+    auto solve_moved = [&](std::span<const double> relaxation) {
+        VelocitySolver<3, SqueezeTangential, TestType> vs;
+        vs.update(c.box, c.particles.position, c.particles.radius, list.pairs());
+        Eigen::MatrixXd b(vs.strain_force().size(), 2);
+        b.col(0) = vs.strain_force();
+        b.col(1) = vs.strain_force();
+        vs.solve(b);
+        vs.update(moved.box, moved.particles.position, moved.particles.radius, list.pairs());
+        const std::size_t before = iterations(vs.linear_solver());
+        b.col(0) = vs.strain_force();
+        b.col(1) = vs.strain_force();
+        Eigen::MatrixXd x = b;
+        vs.solve(x, relaxation);
+        Eigen::VectorXd residual[2];
+        for (int k = 0; k < 2; ++k) {
+            Eigen::VectorXd ax(b.rows());
+            multiply(vs.resistance().csc(), x.col(k), ax);
+            residual[k] = b.col(k) - ax;
+        }
+        return std::tuple{residual[0].norm() / b.col(0).norm(), residual[1].norm() / b.col(1).norm(),
+                          iterations(vs.linear_solver()) - before};
+    };
+    const std::array<double, 2> loose{1.0, relaxed};
+    const auto [r0, r1, relaxed_iterations] = solve_moved(loose);
+    const auto [s0, s1, full_iterations] = solve_moved({});
+    CHECK(r0 <= tolerance);
+    CHECK(s0 <= tolerance);
+    CHECK(s1 <= tolerance);
+    CHECK(r1 <= relaxed * tolerance);
+    INFO("relative residuals " << r0 << " " << r1 << " " << s0 << " " << s1 << ", iterations " << relaxed_iterations << " " << full_iterations);
+    CHECK(r1 > tolerance);  // it stopped early
+    CHECK(relaxed_iterations < full_iterations);
 }
 
 TEST_CASE("reused factorization: refactorizes when PCG would need too many iterations", "[solver]") {

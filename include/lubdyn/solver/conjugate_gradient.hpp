@@ -62,8 +62,9 @@ public:
     void analyze(const SymmetricCsc& a);
     /// \brief Builds the preconditioner for the values of `a` and keeps a reference to it.
     void factorize(const SymmetricCsc& a);
-    /// \brief Overwrites each column of b with A⁻¹ b, to the tolerance.
-    void solve(Eigen::MatrixXd& b);
+    /// \brief Overwrites each column of b with A⁻¹ b, to the tolerance (column c, where
+    /// `relaxation` is given, to relaxation[c] × the tolerance).
+    void solve(Eigen::MatrixXd& b, std::span<const double> relaxation = {});
 
     /// \brief Iterations so far, summed over right-hand sides.
     std::size_t iterations() const;
@@ -98,10 +99,10 @@ public:
         direct_factorized_ = false;
     }
 
-    void solve(Eigen::MatrixXd& b) {
+    void solve(Eigen::MatrixXd& b, std::span<const double> relaxation = {}) {
         if (!current_) throw NumericalError("WithFallback::solve called before factorize");
         try {
-            iterative_.solve(b);
+            solve_relaxed(iterative_, b, relaxation);
         } catch (const NotConverged&) {
             if (!direct_analyzed_) direct_.analyze(*current_);
             direct_analyzed_ = true;

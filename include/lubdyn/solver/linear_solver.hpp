@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include <concepts>
+#include <span>
 #include <string>
 
 namespace lubdyn {
@@ -31,5 +32,21 @@ concept LinearSolver = std::copy_constructible<S> && requires(S s, const Symmetr
     s.factorize(a);
     s.solve(b);
 };
+
+/// \brief A solver policy whose `solve(b, relaxation)` may solve column c of b only to
+/// relaxation[c] (≥ 1) times its tolerance: an iterative solver, for a column whose error the
+/// caller multiplies by a small number (stress control's forces column, ShearSystem::solve).
+template <class S>
+concept RelaxableSolver = LinearSolver<S> && requires(S s, Eigen::MatrixXd& b, std::span<const double> relaxation) {
+    s.solve(b, relaxation);
+};
+
+/// \brief `s.solve(b, relaxation)` where S can relax its tolerance per column; a direct
+/// solver, exact to round-off, solves every column alike.
+template <LinearSolver S>
+void solve_relaxed(S& s, Eigen::MatrixXd& b, std::span<const double> relaxation) {
+    if constexpr (RelaxableSolver<S>) s.solve(b, relaxation);
+    else s.solve(b);
+}
 
 }  // namespace lubdyn

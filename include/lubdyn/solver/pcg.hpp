@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <span>
 #include <vector>
 
 namespace lubdyn {
@@ -64,7 +65,8 @@ struct PcgResult {
 };
 
 /// \brief Solves A x = b column by column to ‖b − A x‖ ≤ tolerance ‖b‖, from the start held in
-/// x, by preconditioned conjugate gradients. All unconverged columns advance together, so that
+/// x, by preconditioned conjugate gradients; where `relaxation` is given, column c only to
+/// relaxation[c] × tolerance ‖b‖ (a column whose error the caller scales down, `solve_relaxed`). All unconverged columns advance together, so that
 /// each iteration hands `precondition` every one of them at once (a triangular solve with an
 /// earlier factor costs little more for a second column).
 ///
@@ -73,7 +75,7 @@ struct PcgResult {
 /// iterations or at a non-positive curvature pᵀA p, with x holding the last iterate.
 template <class Multiply, class Precondition>
 PcgResult pcg(Multiply&& multiply, Precondition&& precondition, const Eigen::MatrixXd& b, Eigen::MatrixXd& x,
-              double tolerance, int max_iterations, PcgWorkspace& w) {
+              double tolerance, int max_iterations, PcgWorkspace& w, std::span<const double> relaxation = {}) {
     const Eigen::Index n = b.rows(), m = b.cols();
     w.r.resize(n, m);
     w.p.resize(n, m);
@@ -85,7 +87,8 @@ PcgResult pcg(Multiply&& multiply, Precondition&& precondition, const Eigen::Mat
     for (Eigen::Index c = 0; c < m; ++c) {
         multiply(x.col(c), w.q.col(c));
         w.r.col(c) = b.col(c) - w.q.col(c);
-        w.target[static_cast<std::size_t>(c)] = tolerance * b.col(c).norm();
+        const double relaxed = static_cast<std::size_t>(c) < relaxation.size() ? relaxation[static_cast<std::size_t>(c)] : 1.0;
+        w.target[static_cast<std::size_t>(c)] = relaxed * tolerance * b.col(c).norm();
         if (w.r.col(c).norm() > w.target[static_cast<std::size_t>(c)]) w.active.push_back(c);
     }
     PcgResult result;

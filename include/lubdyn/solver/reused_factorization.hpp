@@ -53,9 +53,9 @@ public:
         else exact_ = false;
     }
 
-    void solve(Eigen::MatrixXd& b) {
+    void solve(Eigen::MatrixXd& b, std::span<const double> relaxation = {}) {
         if (!current_) throw NumericalError("ReusedFactorization::solve called before factorize");
-        if (exact_ || !iterate(b)) {
+        if (exact_ || !iterate(b, relaxation)) {
             if (!exact_) refactor();
             direct_.solve(b);
         }
@@ -83,7 +83,7 @@ private:
 
     // PCG with the earlier factor as preconditioner: one triangular solve per iteration for all
     // unconverged columns. False if a column fails; b is then left as it was.
-    bool iterate(Eigen::MatrixXd& b) {
+    bool iterate(Eigen::MatrixXd& b, std::span<const double> relaxation) {
         const auto t0 = Clock::now();
         x_.resize(b.rows(), b.cols());
         for (Eigen::Index c = 0; c < b.cols(); ++c) warm_.guess(static_cast<std::size_t>(c), x_.col(c));
@@ -96,7 +96,7 @@ private:
             direct_.solve(gathered_);
             for (std::size_t k = 0; k < cols.size(); ++k) z.col(cols[k]) = gathered_.col(static_cast<Eigen::Index>(k));
         };
-        const PcgResult result = pcg(multiply_by, precondition, b, x_, options_.tolerance, options_.max_iterations, work_);
+        const PcgResult result = pcg(multiply_by, precondition, b, x_, options_.tolerance, options_.max_iterations, work_, relaxation);
         iterations_ += result.iterations;
         if (result.converged) b = x_;
         ++pcg_solves_;

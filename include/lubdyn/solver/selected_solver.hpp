@@ -74,7 +74,9 @@ public:
         visit([&](auto& s) { s.factorize(a); });
         if (active_ == Kind::direct) ++direct_factorizations_;
     }
-    void solve(Eigen::MatrixXd& b) { visit([&](auto& s) { s.solve(b); }); }
+    void solve(Eigen::MatrixXd& b, std::span<const double> relaxation = {}) {
+        visit([&](auto& s) { solve_relaxed(s, b, relaxation); });
+    }
 
     /// \brief The kind in use (after the first `analyze`).
     Kind active() const { return active_; }

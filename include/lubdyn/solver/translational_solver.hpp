@@ -54,12 +54,12 @@ public:
         in_full_numbering([&] { solver_.factorize(part_); });
     }
 
-    void solve(Eigen::MatrixXd& b) {
+    void solve(Eigen::MatrixXd& b, std::span<const double> relaxation = {}) {
         const Eigen::Index particles = b.rows() / dofs;
         Eigen::MatrixXd& t = translations_;
         t.resize(particles * kept, b.cols());  // no allocation from step to step
         for (Eigen::Index i = 0; i < particles; ++i) t.middleRows<kept>(i * kept) = b.middleRows<kept>(i * dofs);
-        in_full_numbering([&] { solver_.solve(t); });  // a reusing solver may refactorize here
+        in_full_numbering([&] { solve_relaxed(solver_, t, relaxation); });  // a reusing solver may refactorize here
         for (Eigen::Index i = 0; i < particles; ++i) {
             b.middleRows<kept>(i * dofs) = t.middleRows<kept>(i * kept);
             for (int r = kept; r < dofs; ++r) {

@@ -103,19 +103,21 @@ public:
         factorize_with(augmented_solver_, augmented_, augmented_analysed_version_, box, positions, radii, pairs);
     }
 
-    /// \brief Overwrites each column of `rhs` with R_FU⁻¹ rhs.
+    /// \brief Overwrites each column of `rhs` with R_FU⁻¹ rhs; an iterative solver solves
+    /// column c only to relaxation[c] × its tolerance where `relaxation` is given (`solve_relaxed`).
     /// \throws NumericalError if R_FU is assembled but not factorized.
-    void solve(Eigen::MatrixXd& rhs) const {
+    void solve(Eigen::MatrixXd& rhs, std::span<const double> relaxation = {}) const {
         if (!factorized_) throw NumericalError("VelocitySolver::solve called before R_FU was factorized");
         ScopedTimer t(times_.solve);
         if constexpr (diagonal) rhs = inverse_drag_.asDiagonal() * rhs;
-        else solver_.solve(rhs);
+        else solve_relaxed(solver_, rhs, relaxation);
     }
 
-    /// \brief Overwrites each column of `rhs` with (R_FU + A)⁻¹ rhs, A from `update_augmented`.
-    void solve_augmented(Eigen::MatrixXd& rhs) const {
+    /// \brief Overwrites each column of `rhs` with (R_FU + A)⁻¹ rhs, A from `update_augmented`;
+    /// `relaxation` as in `solve`.
+    void solve_augmented(Eigen::MatrixXd& rhs, std::span<const double> relaxation = {}) const {
         ScopedTimer t(times_.solve);
-        augmented_solver_.solve(rhs);
+        solve_relaxed(augmented_solver_, rhs, relaxation);
     }
 
     /// \brief V = R_FU⁻¹ (R_FE : E∞ + external); `external` may be empty (no external forces).
