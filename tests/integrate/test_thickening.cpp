@@ -4,6 +4,7 @@
 #include <lubdyn/init/random_bidisperse.hpp>
 #include <lubdyn/simulation/simulation.hpp>
 #include <lubdyn/solver/cholmod_solver.hpp>
+#include <lubdyn/solver/reused_factorization.hpp>
 #include <lubdyn/stress/observables.hpp>
 #include <lubdyn/stress/pair_views.hpp>
 
@@ -142,6 +143,34 @@ TEMPLATE_TEST_CASE("stress control: the stress is affine in the rate, and the ra
     CHECK(sim.time() == Approx(time).epsilon(1e-14));
     CHECK(sim.contact_count() > 0);
     CHECK(sim.frictional_count() <= sim.contact_count());
+}
+
+TEMPLATE_TEST_CASE("stress control with the reused factor: V and the rate stay within the tolerance of a direct solve "
+                   "of each state, the forces' column relaxed", "[thickening]", Euler, LinearlyImplicitEuler) {
+    // ShearSystem::solve solves b_flow + u₀ b_forces to the tolerance and b_forces only to what
+    // the change of 1/γ̇ needs; each step's V against a fresh direct solve of the same state.
+    const Coulomb law{.kn = 2e3, .kt = 1e3, .mu = 1.0, .critical_load = 0.5};
+    const ExponentialRepulsion rep{.amplitude = 1.0, .debye_length = 0.05};
+    const SimulationOptions options{.flow = ShearFlow::imposed_stress(0.5)};
+    const double tolerance = ReusedFactorization<CholmodSolver>::Options{}.tolerance;
+    Simulation sim(init::random_bidisperse<3>({.n = 150, .phi = 0.55, .seed = 53}), lub, law, TestType{},
+                   MaxDisplacement{.d_max = 5e-4}, ReusedFactorization<CholmodSolver>{}, options, rep);
+    double worst_v = 0.0, worst_rate = 0.0;
+    for (int k = 0; k < 120; ++k) {
+        sim.step();
+        ShearSystem<3, SqueezeTangential, Coulomb, CholmodSolver, ExponentialRepulsion> direct(lub, law, {}, options, rep);
+        auto state = direct.prepare(sim.configuration());
+        state.contacts = direct.restored_contacts(state, sim.contact_history());
+        const ShearSolution d = direct.solve(state, TestType::implicit_springs ? sim.solved_dt() : 0.0, 1.0);
+        worst_v = std::max(worst_v, (sim.velocity() - d.v).norm() / d.v.norm());
+        worst_rate = std::max(worst_rate, std::abs(sim.rate() / d.rate - 1.0));
+    }
+    INFO("largest relative error of V " << worst_v << " and of the rate " << worst_rate << " at tolerance " << tolerance);
+    CHECK(worst_v < 100.0 * tolerance);
+    CHECK(worst_rate < 100.0 * tolerance);
+    CHECK(worst_v > 0.0);  // the solves were iterative
+    CHECK(sim.velocity_solver().linear_solver().pcg_solves() + sim.velocity_solver().augmented_linear_solver().pcg_solves() > 0);
+    CHECK(sim.contact_count() > 0);
 }
 
 TEST_CASE("stress control: in a monolayer too, the rate solved for is the one whose stress was imposed", "[thickening]") {

@@ -16,6 +16,7 @@
 #include <lubdyn/stress/stress.hpp>
 
 #include <algorithm>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -195,9 +196,13 @@ public:
                 add(forces, p.j, -f, Vec3::Zero());
             });
         }
-        // Rate control: one right-hand side. Stress control: the flow's and the forces' apart,
-        // and the assembly's pass sums the pairs' stresslets at rest for the split.
+        // Rate control: one right-hand side. Stress control: two, b_A = b_flow + u₀ b_forces at
+        // u₀ = 1/planned_rate and b_forces, so that V = x_A + (u − u₀) x_F with u = 1/γ̇: the
+        // forces' solution enters scaled by the change of 1/γ̇ over the step, and an iterative
+        // solver solves it only as far as that needs (`forces_relaxation`). The assembly's pass
+        // sums the pairs' stresslets at rest for the split.
         const bool split = flow_.stress_controlled();
+        const double u0 = split ? 1.0 / planned_rate : 0.0;
         double strain_stresslet = 0.0;
         auto visit = [&](std::size_t, const PairGeometry& g, const PairLubrication<M>& op) {
             if (split) strain_stresslet += strain_stresslet_xy(g, op);
@@ -209,21 +214,36 @@ public:
         }
         Eigen::MatrixXd x(forces.size(), split ? 2 : 1);
         {
-            Eigen::VectorXd driven = split ? Eigen::VectorXd(Eigen::VectorXd::Zero(forces.size()))
-                                           : Eigen::VectorXd(forces / flow_.imposed_rate());
+            Eigen::VectorXd driven = split ? Eigen::VectorXd(u0 * forces) : Eigen::VectorXd(forces / flow_.imposed_rate());
             for (const Spring& sp : springs) add_pair_vector(driven, pairs_.pairs()[sp.k], -sp.tauK * imposed_pair_velocity<D>(sp.g));
             x.col(0) = solver_.strain_force() + driven;
             if (split) x.col(1) = forces;
         }
+        const std::array<double, 2> relaxation{1.0, split ? forces_relaxation(x, u0) : 1.0};
         if (sol.tau_time > 0.0) {
-            solver_.solve_augmented(x);
+            solver_.solve_augmented(x, relaxation);
         } else {
-            solver_.solve(x);
+            solver_.solve(x, relaxation);
+        }
+        Eigen::VectorXd v_planned;  // V at the planned rate (stress control)
+        if (split) {
+            v_planned = x.col(0);
+            x.col(0) -= u0 * x.col(1);  // the flow's motion, at 1/γ̇ = 0
         }
         const ShearStressSplit stress = split ? shear_stress_split_of(s, x, springs, strain_stresslet) : ShearStressSplit{};
         sol.rate = flow_.rate(stress.s_H, stress.s_C);
         sol.rate_held = flow_.held(sol.rate, stress.s_H);
-        sol.v = split ? Eigen::VectorXd(x.col(0) + x.col(1) / sol.rate) : Eigen::VectorXd(x.col(0));
+        if (split) {
+            const double u = 1.0 / sol.rate;
+            sol.v = v_planned + (u - u0) * x.col(1);
+            if (inverse_rate_ > 0.0) {
+                inverse_rate_changes_[rate_changes_ % inverse_rate_changes_.size()] = std::abs(u - inverse_rate_);
+                ++rate_changes_;
+            }
+            inverse_rate_ = u;
+        } else {
+            sol.v = x.col(0);
+        }
         sol.tau = sol.tau_time * sol.rate;
         sol.f_contact = forces / sol.rate;
         sol.springs = end_of_step_springs(springs, sol.v, 1.0 / sol.rate, &sol.f_contact);
@@ -445,6 +465,19 @@ private:
                                   forces_contact_force, pair_forces);
     }
 
+    // Stress control: how far the forces' column b.col(1) may be relaxed. Its residual enters
+    // V's scaled by |u − u₀|, expected below |u_last − u₀| + max |Δu| (the last solve's 1/γ̇
+    // and the largest change between the last solves), so with `relaxation_margin` to spare V
+    // keeps the solver's tolerance relative to ‖b_A‖; at most `max_relaxation`, none before
+    // the changes are known.
+    double forces_relaxation(const Eigen::MatrixXd& b, double u0) const {
+        if (rate_changes_ < inverse_rate_changes_.size()) return 1.0;
+        const double change = relaxation_margin * (std::abs(inverse_rate_ - u0) +
+                                                   *std::max_element(inverse_rate_changes_.begin(), inverse_rate_changes_.end()));
+        const double forces = change * b.col(1).norm();
+        return forces > 0.0 ? std::clamp(b.col(0).norm() / forces, 1.0, max_relaxation) : 1.0;
+    }
+
     static ContactForce scaled(const ContactForce& f, double scale) { return {scale * f.normal, scale * f.tangential}; }
 
     // A contact force on i (and its reaction on j) with its torques about both centres.
@@ -473,6 +506,12 @@ private:
     PairList<D> pairs_;
     mutable Solver solver_;  // the split V_H solves on demand
     std::uint64_t assemblies_ = 0;  // counts pair-list rebuilds and solves, so a solution knows its R_FU
+    // Stress control: 1/γ̇ of the last solve (0: none yet) and its last changes between solves,
+    // for `forces_relaxation` only: a direct solver's V does not depend on them.
+    double inverse_rate_ = 0.0;
+    std::array<double, 8> inverse_rate_changes_{};
+    std::size_t rate_changes_ = 0;  // changes recorded so far
+    static constexpr double relaxation_margin = 4.0, max_relaxation = 1e4;
     mutable double neighbor_time_ = 0.0, contact_time_ = 0.0;
 };
 
