@@ -225,25 +225,12 @@ public:
         } else {
             solver_.solve(x, relaxation);
         }
-        Eigen::VectorXd v_planned;  // V at the planned rate (stress control)
-        if (split) {
-            v_planned = x.col(0);
-            x.col(0) -= u0 * x.col(1);  // the flow's motion, at 1/γ̇ = 0
-        }
+        if (split) x.col(0) -= u0 * x.col(1);  // the flow's motion, at 1/γ̇ = 0
         const ShearStressSplit stress = split ? shear_stress_split_of(s, x, springs, strain_stresslet) : ShearStressSplit{};
         sol.rate = flow_.rate(stress.s_H, stress.s_C);
         sol.rate_held = flow_.held(sol.rate, stress.s_H);
-        if (split) {
-            const double u = 1.0 / sol.rate;
-            sol.v = v_planned + (u - u0) * x.col(1);
-            if (inverse_rate_ > 0.0) {
-                inverse_rate_changes_[rate_changes_ % inverse_rate_changes_.size()] = std::abs(u - inverse_rate_);
-                ++rate_changes_;
-            }
-            inverse_rate_ = u;
-        } else {
-            sol.v = x.col(0);
-        }
+        sol.v = split ? Eigen::VectorXd(x.col(0) + x.col(1) / sol.rate) : Eigen::VectorXd(x.col(0));
+        if (split) remember_inverse_rate(1.0 / sol.rate);
         sol.tau = sol.tau_time * sol.rate;
         sol.f_contact = forces / sol.rate;
         sol.springs = end_of_step_springs(springs, sol.v, 1.0 / sol.rate, &sol.f_contact);
@@ -476,6 +463,11 @@ private:
                                                    *std::max_element(inverse_rate_changes_.begin(), inverse_rate_changes_.end()));
         const double forces = change * b.col(1).norm();
         return forces > 0.0 ? std::clamp(b.col(0).norm() / forces, 1.0, max_relaxation) : 1.0;
+    }
+
+    void remember_inverse_rate(double u) {
+        if (inverse_rate_ > 0.0) inverse_rate_changes_[rate_changes_++ % inverse_rate_changes_.size()] = std::abs(u - inverse_rate_);
+        inverse_rate_ = u;
     }
 
     static ContactForce scaled(const ContactForce& f, double scale) { return {scale * f.normal, scale * f.tangential}; }

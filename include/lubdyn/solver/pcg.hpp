@@ -66,9 +66,10 @@ struct PcgResult {
 
 /// \brief Solves A x = b column by column to ‖b − A x‖ ≤ tolerance ‖b‖, from the start held in
 /// x, by preconditioned conjugate gradients; where `relaxation` is given, column c only to
-/// relaxation[c] × tolerance ‖b‖ (a column whose error the caller scales down, `solve_relaxed`). All unconverged columns advance together, so that
-/// each iteration hands `precondition` every one of them at once (a triangular solve with an
-/// earlier factor costs little more for a second column).
+/// relaxation[c] × tolerance ‖b‖ (a column whose error the caller scales down, `solve_relaxed`).
+/// All unconverged columns advance together, so that each iteration hands `precondition` every
+/// one of them at once (a triangular solve with an earlier factor costs little more for a
+/// second column).
 ///
 /// `multiply(p, q)` writes q = A p for one column; `precondition(r, active, z)` writes, for each
 /// column c listed in `active`, z.col(c) = M⁻¹ r.col(c). Stops after `max_iterations`

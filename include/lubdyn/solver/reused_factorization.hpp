@@ -21,7 +21,8 @@ namespace lubdyn {
 /// the time spent in PCG since the last factorization exceeds `refactor_ratio` times that
 /// factorization's time (so the extra iterations never cost more than refactorizing would),
 /// or when PCG meets a direction of non-positive curvature (then the direct factorization
-/// reports the failing column). Right after a factorization the solve is direct.
+/// reports the failing column). Right after a factorization the solve is direct. `solve(b,
+/// relaxation)` takes column c only to relaxation[c] × the tolerance (`solve_relaxed`).
 template <LinearSolver Direct = DefaultLinearSolver>
 class ReusedFactorization {
 public:
