@@ -180,20 +180,24 @@ public:
         const std::size_t n = s.config.particles.size();
         // The springs' forces in the state and the pair forces, units F₀ (γ̇ scales them).
         Eigen::VectorXd forces = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n * dofs));
-        std::vector<Spring> springs;
+        // The touching pairs and the pair forces are kept where the springs or the split visit
+        // them again.
+        const bool split = flow_.stress_controlled();
+        Springs springs;
+        std::vector<PairForceOn> pair_forces;
         {
             ScopedTimer t(contact_time_);
             for_each_touching(s, [&](std::size_t k, const Pair& p, const PairGeometry& g) {
                 const ContactState c = state_of(s, p);
                 const ContactForce f = contact_.force(g, c);
                 add_pair_force(forces, p, g, f);
-                if (sol.tau_time > 0.0) {
-                    springs.push_back({k, g, f, sol.tau_time * contact_stiffness_matrix(g, contact_.stiffness(g, c))});
-                }
+                if (sol.tau_time > 0.0) springs.tauK.push_back(sol.tau_time * contact_stiffness_matrix(g, contact_.stiffness(g, c)));
+                if (sol.tau_time > 0.0 || split) springs.touching.push_back({k, g, f});
             });
-            for_each_pair_force(s, [&](const Pair& p, const PairGeometry&, const Vec3& f) {
+            for_each_pair_force(s, [&](const Pair& p, const PairGeometry& g, const Vec3& f) {
                 add(forces, p.i, f, Vec3::Zero());
                 add(forces, p.j, -f, Vec3::Zero());
+                if (split) pair_forces.push_back({g, f});
             });
         }
         // Rate control: one right-hand side. Stress control: two, b_A = b_flow + u₀ b_forces at
@@ -201,7 +205,6 @@ public:
         // forces' solution enters scaled by the change of 1/γ̇ over the step, and an iterative
         // solver solves it only as far as that needs (`forces_relaxation`). The assembly's pass
         // sums the pairs' stresslets at rest for the split.
-        const bool split = flow_.stress_controlled();
         const double u0 = split ? 1.0 / planned_rate : 0.0;
         double strain_stresslet = 0.0;
         auto visit = [&](std::size_t, const PairGeometry& g, const PairLubrication<M>& op) {
@@ -215,7 +218,10 @@ public:
         Eigen::MatrixXd x(forces.size(), split ? 2 : 1);
         {
             Eigen::VectorXd driven = split ? Eigen::VectorXd(u0 * forces) : Eigen::VectorXd(forces / flow_.imposed_rate());
-            for (const Spring& sp : springs) add_pair_vector(driven, pairs_.pairs()[sp.k], -sp.tauK * imposed_pair_velocity<D>(sp.g));
+            for (std::size_t c = 0; c < springs.tauK.size(); ++c) {
+                const Touching& t = springs.touching[c];
+                add_pair_vector(driven, pairs_.pairs()[t.k], -springs.tauK[c] * imposed_pair_velocity<D>(t.g));
+            }
             x.col(0) = solver_.strain_force() + driven;
             if (split) x.col(1) = forces;
         }
@@ -226,14 +232,14 @@ public:
             solver_.solve(x, relaxation);
         }
         if (split) x.col(0) -= u0 * x.col(1);  // the flow's motion, at 1/γ̇ = 0
-        const ShearStressSplit stress = split ? shear_stress_split_of(s, x, springs, strain_stresslet) : ShearStressSplit{};
+        const ShearStressSplit stress = split ? shear_stress_split_of(s, x, springs, pair_forces, strain_stresslet) : ShearStressSplit{};
         sol.rate = flow_.rate(stress.s_H, stress.s_C);
         sol.rate_held = flow_.held(sol.rate, stress.s_H);
         sol.v = split ? Eigen::VectorXd(x.col(0) + x.col(1) / sol.rate) : Eigen::VectorXd(x.col(0));
         if (split) remember_inverse_rate(1.0 / sol.rate);
         sol.tau = sol.tau_time * sol.rate;
         sol.f_contact = forces / sol.rate;
-        sol.springs = end_of_step_springs(springs, sol.v, 1.0 / sol.rate, &sol.f_contact);
+        sol.springs = end_of_step_springs(springs, sol.v, 1.0 / sol.rate, sol.f_contact);
         sol.assembly = ++assemblies_;
         require_finite(s, sol.v, "velocities");
         return sol;
@@ -368,13 +374,23 @@ private:
         }
     }
 
-    // A touching pair's spring for linearly implicit contacts: its index in the pair list and
-    // R_FU's pattern, its geometry, the law's force in its state (units F₀), and τ_t K_C.
-    struct Spring {
+    // A touching pair of a solve: its index in the pair list and R_FU's pattern, its geometry
+    // and the law's force in its state (units F₀).
+    struct Touching {
         std::size_t k;
         PairGeometry g;
         ContactForce f;
-        PairMatrix tauK;
+    };
+    // The touching pairs of a solve, where it keeps them, and with linearly implicit springs
+    // each one's τ_t K_C (tauK[c] is touching[c]'s; empty with explicit springs).
+    struct Springs {
+        std::vector<Touching> touching;
+        std::vector<PairMatrix> tauK;
+    };
+    // A pair force beside the contacts: the pair's geometry and the force on i (units F₀).
+    struct PairForceOn {
+        PairGeometry g;
+        Vec3 f;
     };
 
     // Calls `f(pair, force on i)` for every pair the pair force acts on (units F₀).
@@ -392,33 +408,44 @@ private:
     // R_FU + τ_t K_C: the springs' stiffness joins R_FU's blocks (MODEL.md section 6); R_FU's
     // own factorization waits for the split.
     template <class Visit>
-    void assemble_implicit(const State& s, const std::vector<Spring>& springs, Visit&& visit) {
+    void assemble_implicit(const State& s, const Springs& springs, Visit&& visit) {
         const auto pairs = pairs_.pairs();
         solver_.assemble(s.config.box, positions(s), radii(s), pairs, visit);
         solver_.update_augmented(s.config.box, positions(s), radii(s), pairs, [&](ResistanceMatrix<D>& A) {
-            for (const Spring& sp : springs) {
-                A.add_diagonal(pairs[sp.k].i, restrict_block<D>(sp.tauK.template topLeftCorner<6, 6>()));
-                A.add_diagonal(pairs[sp.k].j, restrict_block<D>(sp.tauK.template bottomRightCorner<6, 6>()));
-                A.add_pair(sp.k, restrict_block<D>(sp.tauK.template topRightCorner<6, 6>()));
+            for (std::size_t c = 0; c < springs.tauK.size(); ++c) {
+                const std::size_t k = springs.touching[c].k;
+                const PairMatrix& tauK = springs.tauK[c];
+                A.add_diagonal(pairs[k].i, restrict_block<D>(tauK.template topLeftCorner<6, 6>()));
+                A.add_diagonal(pairs[k].j, restrict_block<D>(tauK.template bottomRightCorner<6, 6>()));
+                A.add_pair(k, restrict_block<D>(tauK.template topRightCorner<6, 6>()));
             }
         });
     }
 
-    // The implicit springs' forces at the end of the step for velocities v, the laws' forces
-    // scaled by `scale` (1/γ̇): φF − τ_t K_C U, added to `total` where given.
-    ContactHistory<ContactForce> end_of_step_springs(const std::vector<Spring>& springs, const Eigen::VectorXd& v,
-                                                     double scale, Eigen::VectorXd* total) const {
+    // Implicit spring c's force on i at the end of the step for velocities v, its law's force
+    // scaled by `scale` (1/γ̇): φF − τ_t K_C U; `df` receives −τ_t K_C U on both particles.
+    ContactForce end_of_step_force(const Springs& springs, std::size_t c, const Eigen::VectorXd& v, double scale,
+                                   PairVector& df) const {
+        const Touching& t = springs.touching[c];
+        const Pair& p = pairs_.pairs()[t.k];
+        df = -springs.tauK[c] * (imposed_pair_velocity<D>(t.g) + pair_velocity_relative_to_flow<D>(v, p.i, p.j));
+        const Vec3 dfn = df.head<3>().dot(t.g.n) * t.g.n;
+        const ContactForce f = scaled(t.f, scale);
+        return {f.normal + dfn, f.tangential + df.head<3>() - dfn};
+    }
+
+    // The implicit springs' forces at the end of the step (`end_of_step_force`), their
+    // generalized forces added to `total`.
+    ContactHistory<ContactForce> end_of_step_springs(const Springs& springs, const Eigen::VectorXd& v, double scale,
+                                                     Eigen::VectorXd& total) const {
         ScopedTimer t(contact_time_);
         ContactHistory<ContactForce> out;
-        const auto pairs = pairs_.pairs();
-        for (const Spring& sp : springs) {
-            const Pair& p = pairs[sp.k];
-            const PairVector df =
-                -sp.tauK * (imposed_pair_velocity<D>(sp.g) + pair_velocity_relative_to_flow<D>(v, p.i, p.j));
-            if (total) add_pair_vector(*total, p, df);
-            const Vec3 dfn = df.head<3>().dot(sp.g.n) * sp.g.n;
-            const ContactForce f = scaled(sp.f, scale);
-            out.push_back(p, {f.normal + dfn, f.tangential + df.head<3>() - dfn});
+        PairVector df;
+        for (std::size_t c = 0; c < springs.tauK.size(); ++c) {
+            const ContactForce f = end_of_step_force(springs, c, v, scale, df);
+            const Pair& p = pairs_.pairs()[springs.touching[c].k];
+            add_pair_vector(total, p, df);
+            out.push_back(p, f);
         }
         return out;
     }
@@ -426,30 +453,31 @@ private:
     // Stress control: the shear stress of the solution is affine in 1/γ̇, s_H + s_C/γ̇ (units
     // η₀γ̇), with the flow's solution x.col(0) and the forces' x.col(1): the non-contacting
     // pairs' stresslets through R_FE : E∞ and the assembly's `strain_stresslet`, the contacts
-    // visited (`shear_stress_split`); ShearFlow takes from it the rate that carries the imposed stress. With
-    // implicit springs a spring's end-of-step force is affine in 1/γ̇ as well: its flow part is
-    // its value at 1/γ̇ = 0.
-    ShearStressSplit shear_stress_split_of(const State& s, const Eigen::MatrixXd& x, const std::vector<Spring>& springs,
-                                           double strain_stresslet) const {
-        const Eigen::VectorXd v_flow = x.col(0), v_forces = x.col(1);
-        const ContactHistory<ContactForce> flow_ends = end_of_step_springs(springs, v_flow, 0.0, nullptr);
-        const ContactHistory<ContactForce> unit_ends = end_of_step_springs(springs, v_flow + v_forces, 1.0, nullptr);
-        auto flow_contact_force = [&](const Pair& p, const PairGeometry&) {
-            const ContactForce* f = flow_ends.find(p);
-            return f ? *f : ContactForce{};
+    // and pair forces the solve kept (`shear_stress_split`); ShearFlow takes from it the rate
+    // that carries the imposed stress. With implicit springs a spring's end-of-step force is
+    // affine in 1/γ̇ as well: its flow part is its value at 1/γ̇ = 0.
+    ShearStressSplit shear_stress_split_of(const State& s, const Eigen::MatrixXd& x, const Springs& springs,
+                                           const std::vector<PairForceOn>& pair_forces, double strain_stresslet) const {
+        const Eigen::VectorXd v_flow = x.col(0), v_forces = x.col(1), v_unit = v_flow + v_forces;
+        const auto pairs = pairs_.pairs();
+        auto contacts = [&](auto&& visit) {
+            PairVector df;
+            for (std::size_t c = 0; c < springs.touching.size(); ++c) {
+                const Touching& t = springs.touching[c];
+                if (springs.tauK.empty()) {
+                    visit(pairs[t.k], t.g, ContactForce{}, t.f);
+                    continue;
+                }
+                const ContactForce flow = end_of_step_force(springs, c, v_flow, 0.0, df);
+                const ContactForce unit = end_of_step_force(springs, c, v_unit, 1.0, df);
+                visit(pairs[t.k], t.g, flow, ContactForce{unit.normal - flow.normal, unit.tangential - flow.tangential});
+            }
         };
-        auto forces_contact_force = [&](const Pair& p, const PairGeometry& g) {
-            const ContactForce* f = unit_ends.find(p);
-            if (!f) return contact_.force(g, state_of(s, p));
-            const ContactForce& f0 = *flow_ends.find(p);
-            return ContactForce{f->normal - f0.normal, f->tangential - f0.tangential};
+        auto forces = [&](auto&& visit) {
+            for (const PairForceOn& p : pair_forces) visit(p.g, p.f);
         };
-        auto pair_forces = [&](auto&& visit) {
-            for_each_pair_force(s, [&](const Pair&, const PairGeometry& g, const Vec3& f) { visit(g, f); });
-        };
-        return shear_stress_split(solver_.lubrication(), s.config.box, positions(s), radii(s), pairs_.pairs(),
-                                  solver_.strain_force(), strain_stresslet, v_flow, v_forces, flow_contact_force,
-                                  forces_contact_force, pair_forces);
+        return shear_stress_split(solver_.lubrication(), s.config.box, solver_.strain_force(), strain_stresslet, v_flow,
+                                  v_forces, contacts, forces);
     }
 
     // Stress control: how far the forces' column b.col(1) may be relaxed. Its residual enters

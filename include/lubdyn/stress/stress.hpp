@@ -184,10 +184,10 @@ double strain_stresslet_xy(const PairGeometry& g, const PairLubrication<M>& op) 
     return g.in_contact() ? 0.0 : op.rest_stresslet_contraction(shear_rate_of_strain());
 }
 
-/// \brief The split of σ_xy: velocities `v_flow` (V_H¹) and `v_forces` (V_F), the contact
-/// (spring) force on i of each part, `flow_contact_force(pair, geometry)` and
-/// `forces_contact_force(pair, geometry)`, and the pair forces beside the contacts at their F₀
-/// values: `pair_forces(visit)` calls `visit(geometry, force on i)` for each pair one acts on.
+/// \brief The split of σ_xy: velocities `v_flow` (V_H¹) and `v_forces` (V_F), the contacting
+/// pairs, `contacts(visit)` calling `visit(pair, geometry, flow force, forces force)` with the
+/// contact (spring) force on i of each part, and the pair forces beside the contacts at their F₀
+/// values, `pair_forces(visit)` calling `visit(geometry, force on i)` for each pair one acts on.
 /// The terms are those of `compute_stress`, only their xy components. The non-contacting pairs
 /// need no pass here: by reciprocity (MODEL.md section 3: the stresslet from U and the force
 /// from E∞ share G and H, transposed) E∞ : S of a pair's motion is −(R_FE : E∞)·V over its two
@@ -195,13 +195,10 @@ double strain_stresslet_xy(const PairGeometry& g, const PairLubrication<M>& op) 
 /// `strain_force` the solve's R_FE : E∞ at unit rate; `strain_stresslet` is their stresslets'
 /// part at rest, the sum of `strain_stresslet_xy` over the pairs (taken in the assembly's pass).
 /// Only the contacting pairs, whose stress is the virial of their force, are visited.
-template <int D, LubricationModel M, class FlowContactForce, class ForcesContactForce, class PairForces>
-ShearStressSplit shear_stress_split(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box,
-                                    std::span<const Vec3> positions, std::span<const double> radii,
-                                    std::span<const Pair> pairs, const Eigen::VectorXd& strain_force,
-                                    double strain_stresslet, const Eigen::VectorXd& v_flow,
-                                    const Eigen::VectorXd& v_forces, FlowContactForce&& flow_contact_force,
-                                    ForcesContactForce&& forces_contact_force, PairForces&& pair_forces) {
+template <int D, LubricationModel M, class Contacts, class PairForces>
+ShearStressSplit shear_stress_split(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box, const Eigen::VectorXd& strain_force,
+                                    double strain_stresslet, const Eigen::VectorXd& v_flow, const Eigen::VectorXd& v_forces,
+                                    Contacts&& contacts, PairForces&& pair_forces) {
     const Mat3 E = shear_rate_of_strain();
     const Mat3 zero = Mat3::Zero();
     auto virial_xy = [](const Vec3& r, const Vec3& f) { return 0.5 * (r.x() * f.y() + r.y() * f.x()); };
@@ -212,17 +209,13 @@ ShearStressSplit shear_stress_split(const Lubrication<M>& lub, const LeesEdwards
         return w;
     };
     ShearStressSplit sum{strain_stresslet - strain_force.dot(v_flow), -strain_force.dot(v_forces)};
-    for (std::size_t k = 0; k < pairs.size(); ++k) {
-        const PairGeometry g = pair_geometry(box, positions, radii, pairs[k]);
-        if (!g.in_contact()) continue;
-        const Pair& p = pairs[k];
+    contacts([&](const Pair& p, const PairGeometry& g, const ContactForce& flow_force, const ContactForce& forces_force) {
         const PairLubrication<M> op = pair_lubrication(lub, g);
         const Vec6 fe[2] = {op.strain_force(0, E), op.strain_force(1, E)};
         const PairMotion mh = pair_motion<D>(v_flow, p), mf = pair_motion<D>(v_forces, p);
-        sum.s_H += virial_xy(g.r, op.force(0, mh, E).template head<3>() + flow_contact_force(p, g).total()) + strain_work(fe, mh);
-        sum.s_C += virial_xy(g.r, op.force(0, mf, zero).template head<3>() + forces_contact_force(p, g).total()) +
-                   strain_work(fe, mf);
-    }
+        sum.s_H += virial_xy(g.r, op.force(0, mh, E).template head<3>() + flow_force.total()) + strain_work(fe, mh);
+        sum.s_C += virial_xy(g.r, op.force(0, mf, zero).template head<3>() + forces_force.total()) + strain_work(fe, mf);
+    });
     pair_forces([&](const PairGeometry& g, const Vec3& f) { sum.s_C += virial_xy(g.r, f); });
     const double scale = 6.0 * std::numbers::pi / box.volume();
     return {2.0 * E(0, 1) + scale * sum.s_H, scale * sum.s_C};
