@@ -18,7 +18,9 @@
 # and viscosity leave out the solvent (its viscosity column is lubdyn's eta_r - 1, its imposed
 # stress the particles' share), so the stress-controlled run is rerun at the reference's rate at
 # strain 0 and the rate the reference's rule gives, 6 pi sigma/(eta_r - 1), is compared with its
-# rate column.
+# rate column. lubdyn's eta_r - 1 comes out 0.11 % above the reference's: the reference's
+# stresslet of a rotating sphere takes Y^M where Jeffrey's Y^H belongs, which differs for unequal
+# spheres only (docs/thickening.md, "Against the reference code").
 set -eu
 check=${1:?usage: reference_check.sh CHECK_DIR [LUBDYN_SHEAR]}
 S=${2:-build/release/examples/shear/lubdyn-shear}
@@ -90,8 +92,11 @@ common=(--repulsion 1 --debye 0.05 --mu 1 --max-gap 0.5 --integrator pc --dmax 5
 
 echo "stress-controlled (repulsive_stress.txt):"
 convert conf "$check/confs/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat" "$out/stress/start.conf"
-# The reference's rate at strain 0 (its first row), its imposed particle stress (column 14).
-read -r rate sigma < <(awk '!/^#/ {print $3, $14; exit}' "${ref}_repulsive_stress_stress5r.dat")
+# The reference's rate at strain 0 (its first row) and its imposed particle stress (column 14).
+# Some versions of the file leave both 0 in the first row: then the rate at strain 0 is
+# extrapolated linearly from the next two rows and the stress is the next row's.
+read -r rate sigma < <(awk '!/^#/ { r[n] = $3; s[n++] = $14 }
+    END { if (r[0] > 0) print r[0], s[0]; else printf "%.6g %s\n", 2 * r[1] - r[2], s[1] }' "${ref}_repulsive_stress_stress5r.dat")
 OMP_NUM_THREADS=1 "$S" --config "$out/stress/start.conf" "${common[@]}" --rate "$rate" --kn 530.516 --kt 265.258 \
     --delta 0.01 --out "$out/stress/run" > /dev/null
 compare "${ref}_repulsive_stress_stress5r.dat" "$out/stress/run/rheology.csv" "$sigma"
