@@ -19,6 +19,36 @@ void set_blas_threads(int threads) {
     if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(threads);
 }
 
+// CHOLMOD's OpenMP settings for the length of one call, the caller's restored after it: they
+// are per thread, and left set they would also size every later parallel region of the
+// process (with dynamic adjustment libgomp subtracts the load average from the cores, so a
+// process that keeps one core busy got one thread in ConjugateGradient's products). Debian's
+// CHOLMOD asks for 4 threads in each region; dynamic adjustment caps that, and a single
+// thread makes the regions serial.
+class OpenMpScope {
+public:
+    explicit OpenMpScope(int threads)
+        : active_(threads > 0), dynamic_(omp_get_dynamic()), max_threads_(omp_get_max_threads()),
+          levels_(omp_get_max_active_levels()) {
+        if (!active_) return;
+        omp_set_dynamic(1);
+        omp_set_num_threads(threads);
+        omp_set_max_active_levels(threads == 1 ? 0 : 1);
+    }
+    ~OpenMpScope() {
+        if (!active_) return;
+        omp_set_dynamic(dynamic_);
+        omp_set_num_threads(max_threads_);
+        omp_set_max_active_levels(levels_);
+    }
+    OpenMpScope(const OpenMpScope&) = delete;
+    OpenMpScope& operator=(const OpenMpScope&) = delete;
+
+private:
+    bool active_;
+    int dynamic_, max_threads_, levels_;
+};
+
 cholmod_sparse header(const SymmetricCsc& a) {
     cholmod_sparse s{};
     s.nrow = s.ncol = static_cast<std::size_t>(a.n);
@@ -47,14 +77,7 @@ struct CholmodSolver::Impl {
         common.supernodal = options.supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
         common.final_ll = 1;
         common.quick_return_if_not_posdef = 1;
-        if (options.threads > 0) {
-            // Debian's CHOLMOD asks for 4 OpenMP threads in each region; dynamic adjustment
-            // caps that at the cores, and a single thread makes the regions serial.
-            omp_set_dynamic(1);
-            omp_set_num_threads(options.threads);
-            omp_set_max_active_levels(options.threads == 1 ? 0 : 1);
-            set_blas_threads(options.threads);
-        }
+        if (options.threads > 0) set_blas_threads(options.threads);
     }
     ~Impl() {
         if (factor) cholmod_free_factor(&factor, &common);
@@ -73,6 +96,7 @@ CholmodSolver& CholmodSolver::operator=(CholmodSolver&&) noexcept = default;
 
 void CholmodSolver::analyze(const SymmetricCsc& a) {
     auto& c = impl_->common;
+    const OpenMpScope threads(impl_->options.threads);
     if (impl_->factor) cholmod_free_factor(&impl_->factor, &c);
     cholmod_sparse s = header(a);
     impl_->factor = cholmod_analyze(&s, &c);
@@ -82,6 +106,7 @@ void CholmodSolver::analyze(const SymmetricCsc& a) {
 void CholmodSolver::factorize(const SymmetricCsc& a) {
     auto& c = impl_->common;
     if (!impl_->factor) analyze(a);
+    const OpenMpScope threads(impl_->options.threads);
     cholmod_sparse s = header(a);
     cholmod_factorize(&s, impl_->factor, &c);
     if (c.status == CHOLMOD_NOT_POSDEF) {
@@ -96,6 +121,7 @@ void CholmodSolver::factorize(const SymmetricCsc& a) {
 void CholmodSolver::solve(Eigen::MatrixXd& b) const {
     auto& c = impl_->common;
     if (!impl_->factor) throw NumericalError("CholmodSolver::solve called before factorize");
+    const OpenMpScope threads(impl_->options.threads);
     // Column by column: for the one or two right-hand sides of a step the supernodal solve's
     // level-2 kernels beat its level-3 path with its packing (docs/thickening.md: a
     // stress-controlled run at N = 150, two columns a step, took 12 % less time this way).

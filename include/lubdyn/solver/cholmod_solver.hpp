@@ -13,9 +13,9 @@ namespace lubdyn {
 class CholmodSolver {
 public:
     struct Options {
-        /// Threads for CHOLMOD's OpenMP regions and OpenBLAS. This sets them for the whole
-        /// process (OpenMP dynamic adjustment on; one thread turns OpenMP regions serial).
-        /// 0 leaves the libraries' own settings.
+        /// Threads for CHOLMOD's OpenMP regions and OpenBLAS: OpenBLAS's for the whole
+        /// process, OpenMP's only during this solver's calls (dynamic adjustment on; one
+        /// thread turns CHOLMOD's regions serial). 0 leaves the libraries' own settings.
         int threads = 1;
         bool supernodal = true;  ///< supernodal (BLAS-3) or simplicial factorization
     };
