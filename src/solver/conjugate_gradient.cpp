@@ -5,7 +5,10 @@
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCore>
 
+#include <omp.h>
+
 #include <algorithm>
+#include <numeric>
 #include <sstream>
 #include <vector>
 
@@ -15,14 +18,57 @@ namespace {
 constexpr int max_block = 6;  // a particle's dofs in 3D
 using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_block, max_block>;
 
-// The full matrix (both triangles) in block rows of b × b dense blocks, each stored column by
-// column: a product reads every block once, block rows in parallel, with no scatter and 1/b² of
-// the index storage of a compressed matrix (the upper triangle alone would need a scatter).
+// Reverse Cuthill–McKee on the graph of the block rows (`neighbours`, both directions, without
+// the row itself): breadth first from rows of least degree, each row's neighbours by degree,
+// reversed. Rows that touch get nearby numbers, so that a product's reads of x and writes of y
+// stay in cache (particles come in the generator's order, not in space).
+std::vector<int> locality_order(const std::vector<std::vector<int>>& neighbours) {
+    const auto n = neighbours.size();
+    const auto degree = [&](int r) { return neighbours[static_cast<std::size_t>(r)].size(); };
+    std::vector<int> by_degree(n);
+    std::iota(by_degree.begin(), by_degree.end(), 0);
+    std::stable_sort(by_degree.begin(), by_degree.end(), [&](int x, int y) { return degree(x) < degree(y); });
+    std::vector<int> order;
+    order.reserve(n);
+    std::vector<char> seen(n, 0);
+    std::vector<int> next;
+    for (const int root : by_degree) {
+        if (seen[static_cast<std::size_t>(root)]) continue;
+        seen[static_cast<std::size_t>(root)] = 1;
+        order.push_back(root);
+        for (std::size_t head = order.size() - 1; head < order.size(); ++head) {
+            next.clear();
+            for (const int c : neighbours[static_cast<std::size_t>(order[head])]) {
+                if (!seen[static_cast<std::size_t>(c)]) {
+                    seen[static_cast<std::size_t>(c)] = 1;
+                    next.push_back(c);
+                }
+            }
+            std::stable_sort(next.begin(), next.end(), [&](int x, int y) { return degree(x) < degree(y); });
+            order.insert(order.end(), next.begin(), next.end());
+        }
+    }
+    std::reverse(order.begin(), order.end());
+    return order;
+}
+
+// The upper block triangle of a symmetric matrix in block rows of b × b dense blocks, each
+// stored column by column, a row's diagonal block first, the rows renumbered by
+// `locality_order` (`order`: the original block row of each row; products take and give
+// vectors in that numbering, `gather` and `scatter` convert). A product reads each block once
+// and applies it and, off the diagonal, its transpose: half the values that both triangles
+// would take, and memory bandwidth is what bounds a product at large N. 1/b² of the index
+// storage of a compressed matrix. Threads take contiguous ranges of rows holding equal shares
+// of the blocks; a transpose lands in a row at or after the range of its block's thread, so
+// each thread after the first sums into a vector of its own, added into y at the end.
 struct BlockRows {
     int b = 1, rows = 0;
-    std::vector<int> start, column, diagonal;  // per block row: first block, its diagonal block
+    std::vector<int> start, column;  // per block row: its first block (the diagonal); per block: its column
     std::vector<double> values;
-    std::vector<int> first, second;  // per entry of the upper triangle: where its value goes (-1: nowhere)
+    std::vector<int> first, second;  // per entry of the upper triangle: where its value goes, and its mirror (-1: none)
+    std::vector<int> order;          // per block row: the block row of the original numbering
+    std::vector<int> share;          // per thread, and one more: the block row its range begins at
+    mutable std::vector<Eigen::VectorXd> partial;  // per thread after the first: its sums
 
     int find(int row, int col) const {
         const auto begin = column.begin() + start[static_cast<std::size_t>(row)];
@@ -30,40 +76,93 @@ struct BlockRows {
         return static_cast<int>(std::lower_bound(begin, end, col) - column.begin());
     }
 
-    void map(const SymmetricCsc& a) {
+    const double* block(int k) const { return values.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(b * b); }
+
+    void map(const SymmetricCsc& a, int threads) {
         b = a.block;
         rows = a.n / b;
-        std::vector<std::vector<int>> cols(static_cast<std::size_t>(rows));
+        const auto n = static_cast<std::size_t>(rows);
+        std::vector<std::vector<int>> cols(n);
         for (int c = 0; c < a.n; ++c) {
             for (int k = a.colptr[c]; k < a.colptr[c + 1]; ++k) {
-                const int row = a.rowind[k] / b, col = c / b;
-                cols[static_cast<std::size_t>(row)].push_back(col);
-                cols[static_cast<std::size_t>(col)].push_back(row);
+                const int br = a.rowind[k] / b, bc = c / b;
+                if (br == bc) continue;
+                cols[static_cast<std::size_t>(br)].push_back(bc);
+                cols[static_cast<std::size_t>(bc)].push_back(br);
             }
         }
-        start.assign(static_cast<std::size_t>(rows) + 1, 0);
-        column.clear();
-        for (int r = 0; r < rows; ++r) {
-            auto& c = cols[static_cast<std::size_t>(r)];
+        for (auto& c : cols) {
             std::sort(c.begin(), c.end());
             c.erase(std::unique(c.begin(), c.end()), c.end());
-            column.insert(column.end(), c.begin(), c.end());
+        }
+        order = locality_order(cols);
+        std::vector<int> rank(n);
+        for (int r = 0; r < rows; ++r) rank[static_cast<std::size_t>(order[static_cast<std::size_t>(r)])] = r;
+        // The upper triangle in the new numbering: each row its diagonal and its later neighbours.
+        std::vector<std::vector<int>> upper(n);
+        for (int r = 0; r < rows; ++r) {
+            auto& u = upper[static_cast<std::size_t>(r)];
+            u.push_back(r);
+            for (const int c : cols[static_cast<std::size_t>(order[static_cast<std::size_t>(r)])]) {
+                if (rank[static_cast<std::size_t>(c)] > r) u.push_back(rank[static_cast<std::size_t>(c)]);
+            }
+            std::sort(u.begin(), u.end());
+        }
+        start.assign(n + 1, 0);
+        column.clear();
+        for (int r = 0; r < rows; ++r) {
+            column.insert(column.end(), upper[static_cast<std::size_t>(r)].begin(), upper[static_cast<std::size_t>(r)].end());
             start[static_cast<std::size_t>(r) + 1] = static_cast<int>(column.size());
         }
-        diagonal.resize(static_cast<std::size_t>(rows));
-        for (int r = 0; r < rows; ++r) diagonal[static_cast<std::size_t>(r)] = find(r, r);
         values.assign(column.size() * static_cast<std::size_t>(b * b), 0.0);
         first.assign(a.values.size(), -1);
         second.assign(a.values.size(), -1);
         for (int c = 0; c < a.n; ++c) {
             for (int k = a.colptr[c]; k < a.colptr[c + 1]; ++k) {
-                const int r = a.rowind[k], br = r / b, bc = c / b, ir = r % b, ic = c % b;
+                const int r = a.rowind[k], nr = rank[static_cast<std::size_t>(r / b)], nc = rank[static_cast<std::size_t>(c / b)];
+                const int ir = r % b, ic = c % b;
                 const auto e = static_cast<std::size_t>(k);
-                first[e] = find(br, bc) * b * b + ic * b + ir;
-                if (br != bc) second[e] = find(bc, br) * b * b + ir * b + ic;
-                else if (ir != ic) second[e] = find(br, bc) * b * b + ir * b + ic;
+                if (nr <= nc) {
+                    const int at = find(nr, nc) * b * b;
+                    first[e] = at + ic * b + ir;
+                    if (nr == nc && ir != ic) second[e] = at + ir * b + ic;
+                } else {  // renumbered below the diagonal: the transpose's place
+                    first[e] = find(nc, nr) * b * b + ir * b + ic;
+                }
             }
         }
+        divide(threads);
+    }
+
+    // y in this numbering from x in the original one, and back.
+    void gather(const double* x, double* y) const {
+        for (int r = 0; r < rows; ++r) std::copy_n(x + static_cast<std::ptrdiff_t>(order[static_cast<std::size_t>(r)]) * b, b, y + static_cast<std::ptrdiff_t>(r) * b);
+    }
+    void scatter(const double* y, double* x) const {
+        for (int r = 0; r < rows; ++r) std::copy_n(y + static_cast<std::ptrdiff_t>(r) * b, b, x + static_cast<std::ptrdiff_t>(order[static_cast<std::size_t>(r)]) * b);
+    }
+
+    // A block-diagonal matrix of `count` blocks of b × b (values to be written).
+    void map_diagonal(int count, int size, int threads) {
+        b = size;
+        rows = count;
+        start.resize(static_cast<std::size_t>(rows) + 1);
+        column.resize(static_cast<std::size_t>(rows));
+        for (int r = 0; r <= rows; ++r) start[static_cast<std::size_t>(r)] = r;
+        for (int r = 0; r < rows; ++r) column[static_cast<std::size_t>(r)] = r;
+        values.resize(static_cast<std::size_t>(rows) * static_cast<std::size_t>(b * b));
+        divide(threads);
+    }
+
+    void divide(int threads) {
+        share.assign(static_cast<std::size_t>(threads) + 1, rows);
+        share[0] = 0;
+        const auto blocks = static_cast<long>(column.size());
+        for (int t = 1; t < threads; ++t) {
+            const long target = blocks * t / threads;
+            share[static_cast<std::size_t>(t)] = static_cast<int>(std::lower_bound(start.begin(), start.end() - 1, target) - start.begin());
+        }
+        partial.assign(static_cast<std::size_t>(threads - 1), Eigen::VectorXd::Zero(static_cast<Eigen::Index>(rows) * b));
     }
 
     void fill(const SymmetricCsc& a) {
@@ -74,27 +173,53 @@ struct BlockRows {
     }
 
     template <int B>
-    void multiply_blocks(const double* x, double* y, int threads) const {
+    void multiply_blocks(const double* x, double* y) const {
         constexpr int most = B == Eigen::Dynamic ? max_block : B;
         using Block = Eigen::Matrix<double, B, B, 0, most, most>;
         using Segment = Eigen::Matrix<double, B, 1, 0, most, 1>;
-#pragma omp parallel for num_threads(threads) schedule(static)
-        for (int r = 0; r < rows; ++r) {
-            Segment sum = Segment::Zero(b);
-            for (int k = start[static_cast<std::size_t>(r)]; k < start[static_cast<std::size_t>(r) + 1]; ++k) {
-                sum.noalias() += Eigen::Map<const Block>(values.data() + static_cast<std::size_t>(k) * b * b, b, b) *
-                                 Eigen::Map<const Segment>(x + static_cast<std::ptrdiff_t>(column[static_cast<std::size_t>(k)]) * b, b);
+        const auto block_at = [&](int k) { return Eigen::Map<const Block>(block(k), b, b); };
+        const auto segment = [&](const double* v, int r) { return Eigen::Map<const Segment>(v + static_cast<std::ptrdiff_t>(r) * b, b); };
+        const int parts = static_cast<int>(share.size()) - 1;
+        if (column.size() == static_cast<std::size_t>(rows)) {  // block diagonal: no transposes
+#pragma omp parallel for num_threads(parts) schedule(static)
+            for (int r = 0; r < rows; ++r) Eigen::Map<Segment>(y + static_cast<std::ptrdiff_t>(r) * b, b).noalias() = block_at(r) * segment(x, r);
+            return;
+        }
+        const auto n = static_cast<std::ptrdiff_t>(rows) * b;
+#pragma omp parallel num_threads(parts)
+        {
+            // Each part once, also where OpenMP gives fewer threads than asked for.
+            for (int t = omp_get_thread_num(); t < parts; t += omp_get_num_threads()) {
+                double* out = t == 0 ? y : partial[static_cast<std::size_t>(t) - 1].data();
+                const int from = share[static_cast<std::size_t>(t)], to = share[static_cast<std::size_t>(t) + 1];
+                std::fill(out + static_cast<std::ptrdiff_t>(from) * b, out + n, 0.0);
+                for (int r = from; r < to; ++r) {
+                    const Segment xr = segment(x, r);
+                    Segment sum = block_at(start[static_cast<std::size_t>(r)]) * xr;
+                    for (int k = start[static_cast<std::size_t>(r)] + 1; k < start[static_cast<std::size_t>(r) + 1]; ++k) {
+                        const int c = column[static_cast<std::size_t>(k)];
+                        sum.noalias() += block_at(k) * segment(x, c);
+                        Eigen::Map<Segment>(out + static_cast<std::ptrdiff_t>(c) * b, b).noalias() += block_at(k).transpose() * xr;
+                    }
+                    Eigen::Map<Segment>(out + static_cast<std::ptrdiff_t>(r) * b, b) += sum;
+                }
             }
-            Eigen::Map<Segment>(y + static_cast<std::ptrdiff_t>(r) * b, b) = sum;
+#pragma omp barrier
+#pragma omp for schedule(static)
+            for (std::ptrdiff_t i = 0; i < n; ++i) {
+                for (int t = 1; t < parts && static_cast<std::ptrdiff_t>(share[static_cast<std::size_t>(t)]) * b <= i; ++t) {
+                    y[i] += partial[static_cast<std::size_t>(t) - 1][i];
+                }
+            }
         }
     }
 
-    // y = A x, on `threads` OpenMP threads; fixed-size blocks for a particle's 6 and 3 dofs.
-    void multiply(const double* x, double* y, int threads) const {
+    // y = A x on the threads `divide` was given; fixed-size blocks for a particle's 6 and 3 dofs.
+    void multiply(const double* x, double* y) const {
         switch (b) {
-        case 6: multiply_blocks<6>(x, y, threads); break;
-        case 3: multiply_blocks<3>(x, y, threads); break;
-        default: multiply_blocks<Eigen::Dynamic>(x, y, threads);
+        case 6: multiply_blocks<6>(x, y); break;
+        case 3: multiply_blocks<3>(x, y); break;
+        default: multiply_blocks<Eigen::Dynamic>(x, y);
         }
     }
 };
@@ -107,32 +232,25 @@ struct ConjugateGradient::Impl {
     BlockRows inverse;   // block Jacobi: the inverse of each diagonal block, a block-diagonal matrix
     Eigen::SparseMatrix<double> upper;    // a copy for Eigen's incomplete Cholesky
     Eigen::IncompleteCholesky<double, Eigen::Upper> incomplete;
-    WarmStart warm;
+    WarmStart warm;  // in the original numbering, so that a new pattern keeps it
     PcgWorkspace work;
-    Eigen::MatrixXd x;
+    Eigen::MatrixXd x, rhs;      // in the products' numbering
+    Eigen::VectorXd original, solved;  // a column in the original numbering
     BlockRows full;  // the matrix the products use
     std::size_t iterations = 0, solves = 0;
 
     void invert_blocks() {
         const int b = full.b;
-        if (inverse.rows != full.rows || inverse.b != b) {
-            inverse.b = b;
-            inverse.rows = full.rows;
-            inverse.start.resize(static_cast<std::size_t>(full.rows) + 1);
-            inverse.column.resize(static_cast<std::size_t>(full.rows));
-            for (int r = 0; r <= full.rows; ++r) inverse.start[static_cast<std::size_t>(r)] = r;
-            for (int r = 0; r < full.rows; ++r) inverse.column[static_cast<std::size_t>(r)] = r;
-            inverse.values.resize(static_cast<std::size_t>(full.rows) * static_cast<std::size_t>(b * b));
-        }
+        if (inverse.rows != full.rows || inverse.b != b) inverse.map_diagonal(full.rows, b, options.threads);
         int failed = -1;
 #pragma omp parallel for num_threads(options.threads) schedule(static)
         for (int r = 0; r < full.rows; ++r) {
             const auto d = Eigen::Map<const SmallMatrix>(
-                full.values.data() + static_cast<std::size_t>(full.diagonal[static_cast<std::size_t>(r)]) * b * b, b, b);
+                full.block(full.start[static_cast<std::size_t>(r)]), b, b);
             const Eigen::LLT<SmallMatrix> llt(d);
             if (llt.info() != Eigen::Success) {
 #pragma omp critical
-                if (failed < 0 || r * b < failed) failed = r * b;
+                if (const int column = full.order[static_cast<std::size_t>(r)] * b; failed < 0 || column < failed) failed = column;
                 continue;
             }
             Eigen::Map<Eigen::MatrixXd>(inverse.values.data() + static_cast<std::size_t>(r) * b * b, b, b) =
@@ -147,11 +265,15 @@ struct ConjugateGradient::Impl {
 
     // z.col(c) = M⁻¹ r.col(c) for the listed columns.
     void precondition(const Eigen::MatrixXd& r, const std::vector<Eigen::Index>& cols, Eigen::MatrixXd& z) {
-        if (options.preconditioner == Preconditioner::incomplete_cholesky) {
-            for (Eigen::Index c : cols) z.col(c) = incomplete.solve(r.col(c));
+        if (options.preconditioner == Preconditioner::incomplete_cholesky) {  // factorized in the original numbering
+            for (Eigen::Index c : cols) {
+                full.scatter(r.col(c).data(), original.data());
+                solved = incomplete.solve(original);
+                full.gather(solved.data(), z.col(c).data());
+            }
             return;
         }
-        for (Eigen::Index c : cols) inverse.multiply(r.col(c).data(), z.col(c).data(), options.threads);
+        for (Eigen::Index c : cols) inverse.multiply(r.col(c).data(), z.col(c).data());
     }
 };
 
@@ -172,9 +294,8 @@ ConjugateGradient& ConjugateGradient::operator=(ConjugateGradient&&) noexcept = 
 void ConjugateGradient::analyze(const SymmetricCsc& a) {
     require_parameter(a.block >= 1 && a.block <= max_block && a.n % a.block == 0, "block", a.block,
                       "in [1, " + std::to_string(max_block) + "] and a divisor of the matrix size " + std::to_string(a.n));
-    impl_->full.map(a);
+    impl_->full.map(a, impl_->options.threads);
     impl_->ready = false;
-    impl_->warm.clear();
 }
 
 void ConjugateGradient::factorize(const SymmetricCsc& a) {
@@ -198,14 +319,20 @@ void ConjugateGradient::solve(Eigen::MatrixXd& b, std::span<const double> relaxa
     Impl& m = *impl_;
     if (!m.ready) throw NumericalError("ConjugateGradient::solve called before factorize");
     m.x.resize(b.rows(), b.cols());
-    for (Eigen::Index c = 0; c < b.cols(); ++c) m.warm.guess(static_cast<std::size_t>(c), m.x.col(c));
+    m.rhs.resize(b.rows(), b.cols());
+    m.original.resize(b.rows());
+    for (Eigen::Index c = 0; c < b.cols(); ++c) {
+        m.warm.guess(static_cast<std::size_t>(c), m.original);
+        m.full.gather(m.original.data(), m.x.col(c).data());
+        m.full.gather(b.col(c).data(), m.rhs.col(c).data());
+    }
     auto multiply_by = [&](Eigen::Ref<const Eigen::VectorXd> p, Eigen::Ref<Eigen::VectorXd> q) {
-        m.full.multiply(p.data(), q.data(), m.options.threads);
+        m.full.multiply(p.data(), q.data());
     };
     auto precondition = [&](const Eigen::MatrixXd& r, const std::vector<Eigen::Index>& cols, Eigen::MatrixXd& z) {
         m.precondition(r, cols, z);
     };
-    const PcgResult result = pcg(multiply_by, precondition, b, m.x, m.options.tolerance, m.options.max_iterations, m.work,
+    const PcgResult result = pcg(multiply_by, precondition, m.rhs, m.x, m.options.tolerance, m.options.max_iterations, m.work,
                                   relaxation);
     m.iterations += result.iterations;
     ++m.solves;
@@ -217,7 +344,7 @@ void ConjugateGradient::solve(Eigen::MatrixXd& b, std::span<const double> relaxa
             << (result.indefinite ? ": a direction of non-positive curvature, the matrix is not positive definite" : "");
         throw NotConverged(msg.str(), result.iterations, result.relative_residual);
     }
-    b = m.x;
+    for (Eigen::Index c = 0; c < b.cols(); ++c) m.full.scatter(m.x.col(c).data(), b.col(c).data());
     m.warm.remember(b);
 }
 

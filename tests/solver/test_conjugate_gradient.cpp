@@ -36,7 +36,7 @@ TEMPLATE_TEST_CASE("conjugate gradients: dense random configurations solve to th
     const Eigen::VectorXd f2 = Eigen::VectorXd::Random(3 * 200);
     const Eigen::VectorXd direct2 = velocities<2, TestType>(c2, f2, CholmodSolver{});
     for (const auto preconditioner : {Preconditioner::block_jacobi, Preconditioner::incomplete_cholesky}) {
-        for (const int threads : {1, 2}) {
+        for (const int threads : {1, 2, 3}) {  // 3: ranges of rows that share the blocks unevenly
             const ConjugateGradient cg({.tolerance = 1e-10, .preconditioner = preconditioner, .threads = threads});
             INFO("preconditioner " << static_cast<int>(preconditioner) << ", threads " << threads);
             CHECK(relative(velocities<3, TestType>(c3, f3, cg), direct3) < 1e-7);
@@ -82,6 +82,22 @@ TEST_CASE("conjugate gradients: a warm start from the last solution needs fewer 
     INFO("iterations: warm " << warmed << ", cold " << from_zero);
     CHECK(static_cast<double>(warmed) < 0.7 * static_cast<double>(from_zero));
     CHECK(warmed > 0);
+
+    // A new pair list (a new pattern, and a new numbering of the products) keeps the start.
+    const auto later = moved(next, 2e-4);
+    PairList<3> relisted({.skin = 0.6});
+    relisted.build(later.box, later.particles.position, later.particles.radius);
+    REQUIRE(relisted.pairs().size() != list.pairs().size());
+    const std::size_t before = warm.linear_solver().iterations();
+    warm.update(later.box, later.particles.position, later.particles.radius, relisted.pairs());
+    (void)warm.velocities();
+    VelocitySolver<3, SqueezeTangential, ConjugateGradient> fresh;
+    fresh.update(later.box, later.particles.position, later.particles.radius, relisted.pairs());
+    (void)fresh.velocities();
+    INFO("after the new pattern: warm " << warm.linear_solver().iterations() - before << ", cold "
+                                        << fresh.linear_solver().iterations());
+    CHECK(warm.analyses() == 2);
+    CHECK(static_cast<double>(warm.linear_solver().iterations() - before) < 0.7 * static_cast<double>(fresh.linear_solver().iterations()));
 }
 
 TEST_CASE("conjugate gradients: implicit springs (R_FU + h K_C) follow the direct solver's trajectory", "[solver]") {

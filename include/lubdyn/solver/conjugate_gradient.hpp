@@ -23,9 +23,11 @@ public:
 /// \brief A solver policy that solves by preconditioned conjugate gradients to a relative
 /// residual ‖b − A x‖ ≤ tolerance ‖b‖, warm-started from the extrapolation of the last two
 /// solutions of each column (the previous steps' velocities). `factorize` builds only the
-/// preconditioner and copies the matrix into block rows of SymmetricCsc::block × block dense
-/// blocks, both triangles (twice the upper triangle's values, 1/block² of its indices), so that
-/// a product reads each block once, rows in parallel on `threads`, with no scatter.
+/// preconditioner and copies the upper triangle into block rows of SymmetricCsc::block × block
+/// dense blocks (1/block² of its indices), so that a product reads each block once and applies
+/// it and its transpose, rows in parallel on `threads` in ranges of equal shares of the blocks.
+/// The products run in a numbering of their own, reverse Cuthill–McKee on the pairs, which
+/// keeps a row's neighbours' entries in cache; `solve` takes and gives the original one.
 ///
 /// Preconditioners: block Jacobi, the inverse of each diagonal block of SymmetricCsc::block
 /// unknowns (a particle's 6 × 6 resistance in 3D), threaded like the products; or Eigen's
@@ -58,7 +60,9 @@ public:
     ConjugateGradient(ConjugateGradient&&) noexcept;
     ConjugateGradient& operator=(ConjugateGradient&&) noexcept;
 
-    /// \brief Prepares for a pattern: the preconditioner's storage; forgets the warm starts.
+    /// \brief Prepares for a pattern: the numbering of the products and the preconditioner's
+    /// storage. The warm starts carry over to a new pattern of the same size (the unknowns are
+    /// still the particles' velocities).
     void analyze(const SymmetricCsc& a);
     /// \brief Builds the preconditioner for the values of `a` and keeps a reference to it.
     void factorize(const SymmetricCsc& a);
