@@ -118,16 +118,21 @@ struct BlockRows {
         first.assign(a.values.size(), -1);
         second.assign(a.values.size(), -1);
         for (int c = 0; c < a.n; ++c) {
+            const int nc = rank[static_cast<std::size_t>(c / b)], ic = c % b;
+            int block_row = -1, nr = 0, at = 0;  // a column's rows come sorted, a block's b at a time
             for (int k = a.colptr[c]; k < a.colptr[c + 1]; ++k) {
-                const int r = a.rowind[k], nr = rank[static_cast<std::size_t>(r / b)], nc = rank[static_cast<std::size_t>(c / b)];
-                const int ir = r % b, ic = c % b;
+                const int r = a.rowind[k], ir = r % b;
+                if (r / b != block_row) {
+                    block_row = r / b;
+                    nr = rank[static_cast<std::size_t>(block_row)];
+                    at = (nr <= nc ? find(nr, nc) : find(nc, nr)) * b * b;
+                }
                 const auto e = static_cast<std::size_t>(k);
                 if (nr <= nc) {
-                    const int at = find(nr, nc) * b * b;
                     first[e] = at + ic * b + ir;
                     if (nr == nc && ir != ic) second[e] = at + ir * b + ic;
                 } else {  // renumbered below the diagonal: the transpose's place
-                    first[e] = find(nc, nr) * b * b + ir * b + ic;
+                    first[e] = at + ir * b + ic;
                 }
             }
         }
