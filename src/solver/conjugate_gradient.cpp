@@ -167,7 +167,8 @@ struct BlockRows {
             const long target = blocks * t / threads;
             share[static_cast<std::size_t>(t)] = static_cast<int>(std::lower_bound(start.begin(), start.end() - 1, target) - start.begin());
         }
-        partial.assign(static_cast<std::size_t>(threads - 1), Eigen::VectorXd::Zero(static_cast<Eigen::Index>(rows) * b));
+        const bool transposes = column.size() > static_cast<std::size_t>(rows);  // a block-diagonal matrix has none
+        partial.assign(transposes ? static_cast<std::size_t>(threads - 1) : 0, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(rows) * b));
     }
 
     void fill(const SymmetricCsc& a) {
