@@ -78,6 +78,9 @@ struct BlockRows {
 
     const double* block(int k) const { return values.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(b * b); }
 
+    // Only diagonal blocks (the preconditioner): a product has no transposes to scatter.
+    bool block_diagonal() const { return column.size() == static_cast<std::size_t>(rows); }
+
     void map(const SymmetricCsc& a, int threads) {
         b = a.block;
         rows = a.n / b;
@@ -99,19 +102,14 @@ struct BlockRows {
         std::vector<int> rank(n);
         for (int r = 0; r < rows; ++r) rank[static_cast<std::size_t>(order[static_cast<std::size_t>(r)])] = r;
         // The upper triangle in the new numbering: each row its diagonal and its later neighbours.
-        std::vector<std::vector<int>> upper(n);
-        for (int r = 0; r < rows; ++r) {
-            auto& u = upper[static_cast<std::size_t>(r)];
-            u.push_back(r);
-            for (const int c : cols[static_cast<std::size_t>(order[static_cast<std::size_t>(r)])]) {
-                if (rank[static_cast<std::size_t>(c)] > r) u.push_back(rank[static_cast<std::size_t>(c)]);
-            }
-            std::sort(u.begin(), u.end());
-        }
         start.assign(n + 1, 0);
         column.clear();
         for (int r = 0; r < rows; ++r) {
-            column.insert(column.end(), upper[static_cast<std::size_t>(r)].begin(), upper[static_cast<std::size_t>(r)].end());
+            column.push_back(r);
+            for (const int c : cols[static_cast<std::size_t>(order[static_cast<std::size_t>(r)])]) {
+                if (rank[static_cast<std::size_t>(c)] > r) column.push_back(rank[static_cast<std::size_t>(c)]);
+            }
+            std::sort(column.begin() + start[static_cast<std::size_t>(r)], column.end());
             start[static_cast<std::size_t>(r) + 1] = static_cast<int>(column.size());
         }
         values.assign(column.size() * static_cast<std::size_t>(b * b), 0.0);
@@ -167,8 +165,7 @@ struct BlockRows {
             const long target = blocks * t / threads;
             share[static_cast<std::size_t>(t)] = static_cast<int>(std::lower_bound(start.begin(), start.end() - 1, target) - start.begin());
         }
-        const bool transposes = column.size() > static_cast<std::size_t>(rows);  // a block-diagonal matrix has none
-        partial.assign(transposes ? static_cast<std::size_t>(threads - 1) : 0, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(rows) * b));
+        partial.assign(block_diagonal() ? 0 : static_cast<std::size_t>(threads - 1), Eigen::VectorXd::Zero(static_cast<Eigen::Index>(rows) * b));
     }
 
     void fill(const SymmetricCsc& a) {
@@ -186,7 +183,7 @@ struct BlockRows {
         const auto block_at = [&](int k) { return Eigen::Map<const Block>(block(k), b, b); };
         const auto segment = [&](const double* v, int r) { return Eigen::Map<const Segment>(v + static_cast<std::ptrdiff_t>(r) * b, b); };
         const int parts = static_cast<int>(share.size()) - 1;
-        if (column.size() == static_cast<std::size_t>(rows)) {  // block diagonal: no transposes
+        if (block_diagonal()) {
 #pragma omp parallel for num_threads(parts) schedule(static)
             for (int r = 0; r < rows; ++r) Eigen::Map<Segment>(y + static_cast<std::ptrdiff_t>(r) * b, b).noalias() = block_at(r) * segment(x, r);
             return;
