@@ -6,6 +6,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
+
 using namespace lubdyn;
 
 namespace {
@@ -68,6 +70,50 @@ TEST_CASE("assembly: pattern kept when pairs are unchanged and rebuilt when they
         for (int k = m.colptr[col]; k < m.colptr[col + 1]; ++k) {
             REQUIRE(m.rowind[k] <= col);
             if (k > m.colptr[col]) REQUIRE(m.rowind[k] > m.rowind[k - 1]);
+        }
+    }
+}
+
+TEMPLATE_TEST_CASE("assembly: on 2 and 3 threads R_FU, R_FE:E and the visited pairs are those of one thread, "
+                   "also re-assembled after pairs left lubrication range", "[hydro]", SqueezeOnly, SqueezeTangential) {
+    // Enough pairs for three threads (AssemblyThreads::min_pairs_per_thread each).
+    auto c = init::random_bidisperse<3>({.n = 1500, .phi = 0.5, .seed = 8});
+    PairList<3> list({.max_gap = 0.5, .skin = 0.4});
+    list.build(c.box, c.particles.position, c.particles.radius);
+    REQUIRE(list.pairs().size() > 3 * AssemblyThreads<3>::min_pairs_per_thread);
+    const Lubrication<TestType> lub{};
+    auto assemble = [&](const Configuration<3>& at, int threads, ResistanceMatrix<3>& R, Eigen::VectorXd& fe, std::vector<int>& visits) {
+        visits.assign(list.pairs().size(), 0);
+        AssemblyThreads<3> t(threads);
+        assemble_resistance(lub, at.box, std::span<const Vec3>(at.particles.position), std::span<const double>(at.particles.radius),
+                            list.pairs(), shear_rate_of_strain(), R, fe,
+                            [&](std::size_t k, const PairGeometry&, const PairLubrication<TestType>&) { ++visits[k]; }, t);
+    };
+    // The same pair list after a dilation by 10 %: many of its pairs are out of range now.
+    Configuration<3> dilated = c;
+    for (auto& x : dilated.particles.position) x *= 1.1;
+    dilated.box = LeesEdwardsBox<3>(c.box.lengths() * 1.1);
+    for (const auto* at : {&c, &dilated}) {
+        ResistanceMatrix<3> one;
+        Eigen::VectorXd fe_one;
+        std::vector<int> visits_one;
+        assemble(*at, 1, one, fe_one, visits_one);
+        const auto visited = std::count(visits_one.begin(), visits_one.end(), 1);
+        CHECK(visited > 0);
+        CHECK(std::count(visits_one.begin(), visits_one.end(), 0) + visited == static_cast<long>(visits_one.size()));
+        for (int threads : {2, 3}) {
+            CAPTURE(threads, at == &dilated);
+            // A matrix assembled before from the other configuration: every value must be rewritten.
+            ResistanceMatrix<3> R;
+            Eigen::VectorXd fe;
+            std::vector<int> visits;
+            assemble(at == &c ? dilated : c, threads, R, fe, visits);
+            assemble(*at, threads, R, fe, visits);
+            CHECK(visits == visits_one);
+            const Eigen::Map<const Eigen::VectorXd> a(R.csc().values.data(), static_cast<Eigen::Index>(R.csc().values.size()));
+            const Eigen::Map<const Eigen::VectorXd> b(one.csc().values.data(), static_cast<Eigen::Index>(one.csc().values.size()));
+            CHECK((a - b).cwiseAbs().maxCoeff() <= 1e-13 * b.cwiseAbs().maxCoeff());
+            CHECK((fe - fe_one).cwiseAbs().maxCoeff() <= 1e-13 * fe_one.cwiseAbs().maxCoeff());
         }
     }
 }

@@ -2,11 +2,15 @@
 /// \brief Assembly of R_FU = R_drag + Σ R_pair and of the strain forcing R_FE : E∞.
 #pragma once
 
+#include <lubdyn/core/error.hpp>
+#include <lubdyn/core/parallel.hpp>
 #include <lubdyn/hydro/pair_operators.hpp>
 #include <lubdyn/hydro/resistance_matrix.hpp>
 #include <lubdyn/neighbors/pair_geometry.hpp>
 
+#include <algorithm>
 #include <span>
+#include <vector>
 
 namespace lubdyn {
 
@@ -54,34 +58,117 @@ struct NoPairVisit {
     constexpr void operator()(const A&...) const {}
 };
 
+/// \brief The threads of the assembly's pass over the pairs, and the sums of the diagonal
+/// blocks and of R_FE : E∞ of each thread after the first (two particles' pairs share a
+/// diagonal block, not a pair block), kept between assemblies so that one of the same size
+/// allocates nothing. One thread keeps nothing.
+template <int D>
+class AssemblyThreads {
+public:
+    /// Fewer pairs than this per thread do not pay for starting one (docs/benchmarks.md).
+    static constexpr std::size_t min_pairs_per_thread = 2048;
+
+    /// \throws InvalidParameter unless threads ≥ 1.
+    explicit AssemblyThreads(int threads = 1) : threads_(threads) {
+        require_parameter(threads >= 1, "threads", threads, ">= 1");
+    }
+    int threads() const { return threads_; }
+
+    /// The assembly's: a thread's sums, dofs² per particle (column-major) and dofs per particle,
+    /// from particle `first` on.
+    struct Sums {
+        Eigen::VectorXd diagonal, strain_force;
+        std::size_t first = 0;
+    };
+    std::vector<Sums> sums;  ///< per thread after the first
+
+private:
+    int threads_;
+};
+
 /// \brief Writes R_FU for the configuration into `R` (pattern from `pairs`, kept when they are
 /// unchanged) and R_FE : E into `strain_force` (dofs per particle), and hands each lubricated
 /// pair to `visit(pair_index, geometry, lubrication)`, so that what else needs the pairs'
 /// lubrication of this configuration takes it from the same pass.
+///
+/// With `threads.threads()` > 1 the pairs are shared out in contiguous ranges and `visit` is called
+/// from all threads at once, once per pair: it may write only what belongs to its pair. Each
+/// thread writes its pairs' blocks of R; the diagonal blocks, which particles' pairs share, go
+/// into R from the first thread and into the others' own sums, added after the pass, so R
+/// differs from one thread's in the last bits of the diagonal (and does not change from run to
+/// run at a given count).
+template <int D, LubricationModel M, class Visit>
+void assemble_resistance(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box,
+                         std::span<const Vec3> positions, std::span<const double> radii,
+                         std::span<const Pair> pairs, const Mat3& E, ResistanceMatrix<D>& R,
+                         Eigen::VectorXd& strain_force, Visit&& visit, AssemblyThreads<D>& threads) {
+    constexpr int dofs = Dim<D>::dofs;
+    using Block = typename ResistanceMatrix<D>::Block;
+    const std::size_t n = positions.size();
+    R.set_pattern(n, pairs);
+    strain_force.setZero(static_cast<Eigen::Index>(n * dofs));
+    if constexpr (!Lubrication<M>::lubricated) {  // R_FU is the drag, R_FE : E∞ = 0
+        R.set_zero();
+        for (std::size_t i = 0; i < n; ++i) R.add_diagonal(i, drag_block<D>(radii[i]));
+        return;
+    }
+    const int count = static_cast<int>(std::clamp<std::size_t>(pairs.size() / AssemblyThreads<D>::min_pairs_per_thread, 1,
+                                                               static_cast<std::size_t>(threads.threads())));
+    threads.sums.resize(static_cast<std::size_t>(count - 1));
+    // Every block is written once, not zeroed first: a pass over R's memory instead of three.
+    parallel_ranges(pairs.size(), count, [&](std::size_t begin, std::size_t end, int thread) {
+        double* diagonal = nullptr;
+        double* force = strain_force.data();
+        if (thread == 0) {
+            for (std::size_t i = 0; i < n; ++i) R.set_diagonal(i, drag_block<D>(radii[i]));
+        } else {  // pairs are sorted by i, and i < j: the range touches particles from its first i on
+            auto& sums = threads.sums[static_cast<std::size_t>(thread - 1)];
+            sums.first = pairs[begin].i;
+            sums.diagonal.resize(static_cast<Eigen::Index>(n * dofs * dofs));
+            sums.strain_force.resize(static_cast<Eigen::Index>(n * dofs));
+            sums.diagonal.tail(static_cast<Eigen::Index>((n - sums.first) * dofs * dofs)).setZero();
+            sums.strain_force.tail(static_cast<Eigen::Index>((n - sums.first) * dofs)).setZero();
+            diagonal = sums.diagonal.data();
+            force = sums.strain_force.data();
+        }
+        auto add_diagonal = [&](std::size_t i, const Block& b) {
+            if (diagonal) Eigen::Map<Block>(diagonal + i * dofs * dofs) += b;
+            else R.add_diagonal(i, b);
+        };
+        for (std::size_t k = begin; k < end; ++k) {
+            const Pair& p = pairs[k];
+            const PairGeometry g = pair_geometry(box, positions, radii, p);
+            if (!lub.active(g.reduced_gap)) {
+                R.set_pair(k, Block::Zero());
+                continue;
+            }
+            const PairLubrication<M> op = pair_lubrication(lub, g);
+            add_diagonal(p.i, restrict_block<D>(op.block(0, 0)));
+            add_diagonal(p.j, restrict_block<D>(op.block(1, 1)));
+            R.set_pair(k, restrict_block<D>(op.block(0, 1)));
+            const std::size_t idx[2] = {p.i, p.j};
+            for (int alpha = 0; alpha < 2; ++alpha) {
+                const Vec6 fe = op.strain_force(alpha, E);
+                for (int c = 0; c < dofs; ++c) force[idx[alpha] * dofs + c] += fe[dof_component<D>(c)];
+            }
+            visit(k, g, op);
+        }
+    });
+    for (const auto& sums : threads.sums) {
+        for (std::size_t i = sums.first; i < n; ++i) R.add_diagonal(i, Eigen::Map<const Block>(sums.diagonal.data() + i * dofs * dofs));
+        const auto tail = static_cast<Eigen::Index>((n - sums.first) * dofs);
+        strain_force.tail(tail) += sums.strain_force.tail(tail);
+    }
+}
+
+/// \brief The same on one thread.
 template <int D, LubricationModel M, class Visit = NoPairVisit>
 void assemble_resistance(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box,
                          std::span<const Vec3> positions, std::span<const double> radii,
                          std::span<const Pair> pairs, const Mat3& E, ResistanceMatrix<D>& R,
                          Eigen::VectorXd& strain_force, Visit&& visit = {}) {
-    constexpr int dofs = Dim<D>::dofs;
-    R.set_pattern(positions.size(), pairs);
-    R.set_zero();
-    strain_force.setZero(static_cast<Eigen::Index>(positions.size() * dofs));
-    for (std::size_t i = 0; i < positions.size(); ++i) R.add_diagonal(i, drag_block<D>(radii[i]));
-    if constexpr (!Lubrication<M>::lubricated) return;  // R_FU is the drag, R_FE : E∞ = 0
-    for_each_lubricated_pair(lub, box, positions, radii, pairs,
-                             [&](std::size_t k, const PairGeometry& g, const PairLubrication<M>& op) {
-        const Pair& p = pairs[k];
-        R.add_diagonal(p.i, restrict_block<D>(op.block(0, 0)));
-        R.add_diagonal(p.j, restrict_block<D>(op.block(1, 1)));
-        R.add_pair(k, restrict_block<D>(op.block(0, 1)));
-        const std::size_t idx[2] = {p.i, p.j};
-        for (int alpha = 0; alpha < 2; ++alpha) {
-            const Vec6 fe = op.strain_force(alpha, E);
-            for (int c = 0; c < dofs; ++c) strain_force[idx[alpha] * dofs + c] += fe[dof_component<D>(c)];
-        }
-        visit(k, g, op);
-    });
+    AssemblyThreads<D> one;
+    assemble_resistance(lub, box, positions, radii, pairs, E, R, strain_force, visit, one);
 }
 
 }  // namespace lubdyn

@@ -107,21 +107,14 @@ public:
     void set_zero() { std::fill(csc_.values.begin(), csc_.values.end(), 0.0); }
 
     /// \brief Adds the upper triangle of a diagonal block of particle i.
-    void add_diagonal(std::size_t i, const Block& b) {
-        for (int q = 0; q < dofs; ++q) {
-            const int base = csc_.colptr[i * dofs + q] + dofs * upper_[i];
-            for (int r = 0; r <= q; ++r) csc_.values[base + r] += b(r, q);
-        }
-    }
+    void add_diagonal(std::size_t i, const Block& b) { diagonal<true>(i, b); }
+    /// \brief Overwrites the upper triangle of the diagonal block of particle i.
+    void set_diagonal(std::size_t i, const Block& b) { diagonal<false>(i, b); }
 
     /// \brief Adds the block (i, j) of the pair at `pair_index` in the pattern's pair list.
-    void add_pair(std::size_t pair_index, const Block& b) {
-        const Pair& p = pairs_[pair_index];
-        for (int q = 0; q < dofs; ++q) {
-            const int base = csc_.colptr[p.j * dofs + q] + dofs * slot_[pair_index];
-            for (int r = 0; r < dofs; ++r) csc_.values[base + r] += b(r, q);
-        }
-    }
+    void add_pair(std::size_t pair_index, const Block& b) { pair<true>(pair_index, b); }
+    /// \brief Overwrites the block (i, j) of the pair at `pair_index`.
+    void set_pair(std::size_t pair_index, const Block& b) { pair<false>(pair_index, b); }
 
     /// \brief y = R x, using the symmetry of the stored upper triangle.
     Eigen::VectorXd multiply(const Eigen::VectorXd& x) const { return lubdyn::multiply(csc_, x); }
@@ -144,6 +137,29 @@ public:
     std::uint64_t pattern_version() const { return version_; }
 
 private:
+    template <bool Add>
+    void diagonal(std::size_t i, const Block& b) {
+        for (int q = 0; q < dofs; ++q) {
+            const int base = csc_.colptr[i * dofs + q] + dofs * upper_[i];
+            for (int r = 0; r <= q; ++r) write<Add>(csc_.values[base + r], b(r, q));
+        }
+    }
+
+    template <bool Add>
+    void pair(std::size_t pair_index, const Block& b) {
+        const Pair& p = pairs_[pair_index];
+        for (int q = 0; q < dofs; ++q) {
+            const int base = csc_.colptr[p.j * dofs + q] + dofs * slot_[pair_index];
+            for (int r = 0; r < dofs; ++r) write<Add>(csc_.values[base + r], b(r, q));
+        }
+    }
+
+    template <bool Add>
+    static void write(double& to, double value) {
+        if constexpr (Add) to += value;
+        else to = value;
+    }
+
     std::size_t n_particles_ = 0;
     std::vector<Pair> pairs_;
     std::vector<int> slot_;   // position of each pair among its column block's pair blocks
