@@ -1,5 +1,5 @@
 // Whole steps of the shear simulation: N = 500 and 1000, φ = 0.50 and 0.56, μ = 0 and 1,
-// k_n = 10⁵, d_max = 5×10⁻⁴, squeeze + tangential lubrication, 1 and 2 solver threads; Euler,
+// k_n = 10⁵, d_max = 5×10⁻⁴, squeeze + tangential lubrication, 1 and 2 threads (solver and assembly); Euler,
 // and Euler with linearly implicit springs (whose steps are longer: compare strain/h).
 // Each run starts from a generated configuration and takes 20 warm-up steps. Counters:
 // steps/s, strain/h, and the share of the time in each phase of a step. `Direct` refactorizes
@@ -132,7 +132,7 @@ void BM_Step(benchmark::State& state) {
     Contact contact{};
     if constexpr (std::is_same_v<Contact, Coulomb>) contact.mu = 1.0;
     Simulation sim(bench::large_start(n, phi), Lubrication<Model>{}, contact, Scheme{},
-                   MaxDisplacement{.d_max = 5e-4}, Solver::make(threads));
+                   MaxDisplacement{.d_max = 5e-4}, Solver::make(threads), SimulationOptions{.threads = threads});
     for (int k = 0; k < 20; ++k) sim.step();
     measure_steps(state, sim);
     const char* model = std::is_same_v<Model, SqueezeTangential> ? "" : std::is_same_v<Model, SqueezeOnly> ? " squeeze" : " none";

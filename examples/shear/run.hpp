@@ -555,7 +555,7 @@ int run(const Params& p) {
             return drive(sim, p, kt, name, start);
         };
         Simulation sim(std::move(config), lub, contact, scheme, control, SelectedSolver(solver_options(p)),
-                       SimulationOptions{.skin = p.skin, .flow = flow}, repulsion);
+                       SimulationOptions{.skin = p.skin, .flow = flow, .threads = p.threads}, repulsion);
         return continue_run(sim);
     };
     auto with_scheme = [&](auto contact, const char* name) {

@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <array>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,9 @@ namespace lubdyn {
 struct SimulationOptions {
     double skin = 0.3;  ///< neighbour-list skin, units a
     ShearFlow flow{};   ///< the controlled quantity; by default rate 1, the rate-independent model
+    /// Threads of the assembly's pass over the pairs (`VelocitySolver::set_assembly_threads`);
+    /// the linear solver's threads are its own options.
+    int threads = 1;
 };
 
 /// \brief What a step changes: the configuration (positions wrapped into the box, the box's
@@ -100,6 +104,7 @@ public:
           solver_(lubrication, std::move(solver)) {
         contact_.validate();
         pair_force_.validate();
+        solver_.set_assembly_threads(options.threads);
     }
 
     /// \brief Wraps a configuration into its box, checks it and builds its pair list; every
@@ -206,9 +211,11 @@ public:
         // solver solves it only as far as that needs (`forces_relaxation`). The assembly's pass
         // sums the pairs' stresslets at rest for the split.
         const double u0 = split ? 1.0 / planned_rate : 0.0;
-        double strain_stresslet = 0.0;
-        auto visit = [&](std::size_t, const PairGeometry& g, const PairLubrication<M>& op) {
-            if (split) strain_stresslet += strain_stresslet_xy(g, op);
+        // The visit runs on the assembly's threads: each pair writes its own stresslet, summed
+        // after the pass in the pairs' order.
+        if (split) pair_stresslets_.assign(pairs_.pairs().size(), 0.0);
+        auto visit = [&](std::size_t k, const PairGeometry& g, const PairLubrication<M>& op) {
+            if (split) pair_stresslets_[k] = strain_stresslet_xy(g, op);
         };
         if (sol.tau_time > 0.0) {
             assemble_implicit(s, springs, visit);
@@ -232,7 +239,9 @@ public:
             solver_.solve(x, relaxation);
         }
         if (split) x.col(0) -= u0 * x.col(1);  // the flow's motion, at 1/γ̇ = 0
-        const ShearStressSplit stress = split ? shear_stress_split_of(s, x, springs, pair_forces, strain_stresslet) : ShearStressSplit{};
+        const ShearStressSplit stress =
+            split ? shear_stress_split_of(s, x, springs, pair_forces, std::accumulate(pair_stresslets_.begin(), pair_stresslets_.end(), 0.0))
+                  : ShearStressSplit{};
         sol.rate = flow_.rate(stress.s_H, stress.s_C);
         sol.rate_held = flow_.held(sol.rate, stress.s_H);
         sol.v = split ? Eigen::VectorXd(x.col(0) + x.col(1) / sol.rate) : Eigen::VectorXd(x.col(0));
@@ -526,6 +535,7 @@ private:
     PairList<D> pairs_;
     mutable Solver solver_;  // the split V_H solves on demand
     std::uint64_t assemblies_ = 0;  // counts pair-list rebuilds and solves, so a solution knows its R_FU
+    std::vector<double> pair_stresslets_;  // stress control: each pair's strain stresslet of the last assembly
     // Stress control: 1/γ̇ of the last solve (0: none yet) and its last changes between solves,
     // for `forces_relaxation` only: a direct solver's V does not depend on them.
     double inverse_rate_ = 0.0;

@@ -66,9 +66,16 @@ public:
     void assemble(const LeesEdwardsBox<D>& box, std::span<const Vec3> positions, std::span<const double> radii,
                   std::span<const Pair> pairs, Visit&& visit = {}) {
         ScopedTimer t(times_.assembly);
-        assemble_resistance(lub_, box, positions, radii, pairs, shear_rate_of_strain(), R_, strain_force_, visit);
+        assemble_resistance(lub_, box, positions, radii, pairs, shear_rate_of_strain(), R_, strain_force_, visit, assembly_);
         factorized_ = false;
     }
+
+    /// \brief Threads of the assembly's pass over the pairs (1 by default; the linear solver's
+    /// threads are its own options). With more than one, `visit` runs on all of them at once
+    /// (`assemble_resistance`).
+    /// \throws InvalidParameter unless threads ≥ 1.
+    void set_assembly_threads(int threads) { assembly_ = AssemblyThreads<D>(threads); }
+    int assembly_threads() const { return assembly_.threads(); }
 
     /// \brief Factorizes R_FU of the last `assemble`, for the same configuration.
     /// \throws NumericalError naming the particle where R_FU is not positive definite.
@@ -184,6 +191,7 @@ private:
     mutable Solver solver_;  // solving updates a solver's caches
     mutable AugmentedSolver augmented_solver_;
     ResistanceMatrix<D> R_, augmented_;
+    AssemblyThreads<D> assembly_;
     Eigen::VectorXd strain_force_;
     Eigen::VectorXd inverse_drag_;  // R_FU⁻¹ without lubrication
     bool factorized_ = false;
