@@ -168,10 +168,14 @@ struct BlockRows {
         partial.assign(block_diagonal() ? 0 : static_cast<std::size_t>(threads - 1), Eigen::VectorXd::Zero(static_cast<Eigen::Index>(rows) * b));
     }
 
-    void fill(const SymmetricCsc& a) {
-        for (std::size_t e = 0; e < first.size(); ++e) {
-            values[static_cast<std::size_t>(first[e])] = a.values[e];
-            if (second[e] >= 0) values[static_cast<std::size_t>(second[e])] = a.values[e];
+    // Every entry has places of its own: the threads' writes never meet.
+    void fill(const SymmetricCsc& a, int threads) {
+        const auto entries = static_cast<std::ptrdiff_t>(first.size());
+#pragma omp parallel for num_threads(threads) schedule(static)
+        for (std::ptrdiff_t e = 0; e < entries; ++e) {
+            const auto k = static_cast<std::size_t>(e);
+            values[static_cast<std::size_t>(first[k])] = a.values[k];
+            if (second[k] >= 0) values[static_cast<std::size_t>(second[k])] = a.values[k];
         }
     }
 
@@ -304,7 +308,7 @@ void ConjugateGradient::analyze(const SymmetricCsc& a) {
 void ConjugateGradient::factorize(const SymmetricCsc& a) {
     Impl& m = *impl_;
     if (a.block != m.full.b || a.values.size() != m.full.first.size()) analyze(a);
-    m.full.fill(a);
+    m.full.fill(a, m.options.threads);
     m.ready = true;
     if (m.options.preconditioner == Preconditioner::block_jacobi) {
         m.invert_blocks();
