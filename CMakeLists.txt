@@ -38,6 +38,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND LUBDYN_TOP_LEVEL)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)  # the assembly's threads (std::thread)
 
 # The header part: everything but the compiled solver and file I/O.
 add_library(lubdyn INTERFACE)
@@ -46,7 +47,7 @@ target_include_directories(lubdyn INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(lubdyn INTERFACE cxx_std_20)
-target_link_libraries(lubdyn INTERFACE Eigen3::Eigen)
+target_link_libraries(lubdyn INTERFACE Eigen3::Eigen Threads::Threads)
 
 add_subdirectory(src)
 

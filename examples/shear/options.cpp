@@ -94,7 +94,7 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
                    "is computed only on sampled and output steps); 0 samples every step")
         ->default_str("every/10");
     app.add_option("--threads", p.threads,
-                   "threads for the sparse Cholesky (OpenMP and OpenBLAS) and for conjugate gradients");
+                   "threads for the assembly of R_FU, the sparse Cholesky (OpenMP and OpenBLAS) and conjugate gradients");
     app.add_option("--solver", p.solver,
                    "auto: reuse below 500 particles (3000 unknowns; 1000 particles with --lubrication squeeze), "
                    "cg from there on; "

@@ -11,6 +11,13 @@
 
 namespace lubdyn {
 
+/// \brief How many of `threads` a pass over `items` should start so that each takes at least
+/// `min_per_thread` of them (at least one).
+inline int threads_for(std::size_t items, std::size_t min_per_thread, int threads) {
+    return static_cast<int>(std::clamp<std::size_t>(items / std::max<std::size_t>(min_per_thread, 1), 1,
+                                                    static_cast<std::size_t>(std::max(threads, 1))));
+}
+
 /// \brief Splits [0, n) into `threads` contiguous ranges of near-equal length and calls
 /// `f(begin, end, thread)` for each: range 0 on the calling thread, the others on threads of
 /// their own, started for the pass and joined before it returns (a start costs some tens of

@@ -112,8 +112,7 @@ void assemble_resistance(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box
         for (std::size_t i = 0; i < n; ++i) R.add_diagonal(i, drag_block<D>(radii[i]));
         return;
     }
-    const int count = static_cast<int>(std::clamp<std::size_t>(pairs.size() / AssemblyThreads<D>::min_pairs_per_thread, 1,
-                                                               static_cast<std::size_t>(threads.threads())));
+    const int count = threads_for(pairs.size(), AssemblyThreads<D>::min_pairs_per_thread, threads.threads());
     threads.sums.resize(static_cast<std::size_t>(count - 1));
     // Every block is written once, not zeroed first: a pass over R's memory instead of three.
     parallel_ranges(pairs.size(), count, [&](std::size_t begin, std::size_t end, int thread) {

@@ -3,10 +3,12 @@
 #pragma once
 
 #include <lubdyn/core/flow.hpp>
+#include <lubdyn/core/parallel.hpp>
 #include <lubdyn/neighbors/pair.hpp>
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -115,6 +117,17 @@ public:
     void add_pair(std::size_t pair_index, const Block& b) { pair<true>(pair_index, b); }
     /// \brief Overwrites the block (i, j) of the pair at `pair_index`.
     void set_pair(std::size_t pair_index, const Block& b) { pair<false>(pair_index, b); }
+
+    /// \brief Copies the values of a matrix of the same pattern, on up to `threads` threads (one
+    /// per 2¹⁸ values, 2 MB, which copy in far longer than a thread takes to start).
+    void copy_values(const ResistanceMatrix& other, int threads = 1) {
+        const double* from = other.csc_.values.data();
+        double* to = csc_.values.data();
+        const std::size_t n = csc_.values.size();
+        parallel_ranges(n, threads_for(n, std::size_t{1} << 18, threads), [&](std::size_t begin, std::size_t end, int) {
+            std::copy(from + begin, from + end, to + begin);
+        });
+    }
 
     /// \brief y = R x, using the symmetry of the stored upper triangle.
     Eigen::VectorXd multiply(const Eigen::VectorXd& x) const { return lubdyn::multiply(csc_, x); }

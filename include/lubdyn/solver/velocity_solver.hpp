@@ -104,7 +104,9 @@ public:
                           std::span<const double> radii, std::span<const Pair> pairs, AddBlocks&& add) {
         {
             ScopedTimer t(times_.assembly);
-            augmented_ = R_;
+            // augmented_ is only ever R_'s copy: the same version is the same pattern.
+            if (augmented_.pattern_version() == R_.pattern_version()) augmented_.copy_values(R_, assembly_.threads());
+            else augmented_ = R_;
             add(augmented_);
         }
         factorize_with(augmented_solver_, augmented_, augmented_analysed_version_, box, positions, radii, pairs);
