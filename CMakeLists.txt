@@ -38,7 +38,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND LUBDYN_TOP_LEVEL)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(Threads REQUIRED)  # the assembly's threads (std::thread)
+find_package(OpenMP REQUIRED)  # the assembly's threads and lubdyn::iterative's
 
 # The header part: everything but the compiled solver and file I/O.
 add_library(lubdyn INTERFACE)
@@ -47,7 +47,7 @@ target_include_directories(lubdyn INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(lubdyn INTERFACE cxx_std_20)
-target_link_libraries(lubdyn INTERFACE Eigen3::Eigen Threads::Threads)
+target_link_libraries(lubdyn INTERFACE Eigen3::Eigen OpenMP::OpenMP_CXX)
 
 add_subdirectory(src)
 

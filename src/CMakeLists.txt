@@ -6,7 +6,6 @@ set_target_properties(lubdyn_io PROPERTIES EXPORT_NAME io OUTPUT_NAME lubdyn_io 
 target_link_libraries(lubdyn_io PUBLIC lubdyn PRIVATE $<BUILD_INTERFACE:lubdyn_warnings>)
 set(exported lubdyn lubdyn_io)
 
-find_package(OpenMP REQUIRED)
 add_library(lubdyn_iterative solver/conjugate_gradient.cpp)
 add_library(lubdyn::iterative ALIAS lubdyn_iterative)
 set_target_properties(lubdyn_iterative PROPERTIES EXPORT_NAME iterative OUTPUT_NAME lubdyn_iterative

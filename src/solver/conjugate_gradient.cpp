@@ -1,3 +1,4 @@
+#include <lubdyn/core/parallel.hpp>
 #include <lubdyn/solver/conjugate_gradient.hpp>
 #include <lubdyn/solver/pcg.hpp>
 
@@ -231,6 +232,53 @@ struct BlockRows {
     }
 };
 
+// PCG's vector operations on the solver's threads where a vector is long enough to pay for a
+// parallel region (one per operation), on one otherwise.
+struct ThreadedVectorOps {
+    static constexpr std::size_t min_per_thread = 8192;  // entries, 64 kB
+    int threads = 1;
+
+    int team(Eigen::Index n) const { return threads_for(static_cast<std::size_t>(n), min_per_thread, threads); }
+
+    double dot(Eigen::Ref<const Eigen::VectorXd> a, Eigen::Ref<const Eigen::VectorXd> b) const {
+        const Eigen::Index n = a.size();
+        const int t = team(n);
+        if (t == 1) return SerialVectorOps::dot(a, b);
+        const double *x = a.data(), *y = b.data();
+        double s = 0.0;
+#pragma omp parallel for simd num_threads(t) schedule(static) reduction(+ : s)
+        for (Eigen::Index k = 0; k < n; ++k) s += x[k] * y[k];
+        return s;
+    }
+
+    double step(Eigen::Ref<Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<const Eigen::VectorXd> p,
+                Eigen::Ref<const Eigen::VectorXd> q, double alpha) const {
+        const Eigen::Index n = x.size();
+        const int t = team(n);
+        if (t == 1) return SerialVectorOps::step(x, r, p, q, alpha);
+        double *xs = x.data(), *rs = r.data();
+        const double *ps = p.data(), *qs = q.data();
+        double rr = 0.0;
+#pragma omp parallel for simd num_threads(t) schedule(static) reduction(+ : rr)
+        for (Eigen::Index k = 0; k < n; ++k) {
+            xs[k] += alpha * ps[k];
+            rs[k] -= alpha * qs[k];
+            rr += rs[k] * rs[k];
+        }
+        return rr;
+    }
+
+    void direction(Eigen::Ref<Eigen::VectorXd> p, Eigen::Ref<const Eigen::VectorXd> z, double beta) const {
+        const Eigen::Index n = p.size();
+        const int t = team(n);
+        if (t == 1) return SerialVectorOps::direction(p, z, beta);
+        double* ps = p.data();
+        const double* zs = z.data();
+#pragma omp parallel for simd num_threads(t) schedule(static)
+        for (Eigen::Index k = 0; k < n; ++k) ps[k] = zs[k] + beta * ps[k];
+    }
+};
+
 }  // namespace
 
 struct ConjugateGradient::Impl {
@@ -340,7 +388,7 @@ void ConjugateGradient::solve(Eigen::MatrixXd& b, std::span<const double> relaxa
         m.precondition(r, cols, z);
     };
     const PcgResult result = pcg(multiply_by, precondition, m.rhs, m.x, m.options.tolerance, m.options.max_iterations, m.work,
-                                  relaxation);
+                                  relaxation, ThreadedVectorOps{.threads = m.options.threads});
     m.iterations += result.iterations;
     ++m.solves;
     if (!result.converged) {

@@ -1,12 +1,11 @@
 /// \file
 /// \brief Contiguous ranges of a pass on a few threads, for the header parts of a step (the
-/// assembly's pass over the pairs); the compiled solvers thread themselves with OpenMP.
+/// assembly's pass over the pairs). OpenMP: the lubdyn target carries it to its users.
 #pragma once
 
 #include <algorithm>
 #include <cstddef>
 #include <exception>
-#include <thread>
 #include <vector>
 
 namespace lubdyn {
@@ -19,10 +18,11 @@ inline int threads_for(std::size_t items, std::size_t min_per_thread, int thread
 }
 
 /// \brief Splits [0, n) into `threads` contiguous ranges of near-equal length and calls
-/// `f(begin, end, thread)` for each: range 0 on the calling thread, the others on threads of
-/// their own, started for the pass and joined before it returns (a start costs some tens of
-/// microseconds, which a pass worth threading dwarfs). Rethrows the exception of the lowest
-/// range that threw, after all have ended. With `threads` ≤ 1, one call on the caller.
+/// `f(begin, end, range)` for each, range 0 … threads − 1, on an OpenMP team of that many
+/// threads (the same pool as the compiled solvers', so that its threads, which spin for a while
+/// after each region, are not joined by a second set), and returns when all are done. Rethrows
+/// the exception of the lowest range that threw, after all have ended. With `threads` ≤ 1, one
+/// call on the caller.
 template <class F>
 void parallel_ranges(std::size_t n, int threads, F&& f) {
     const std::size_t t = std::min(static_cast<std::size_t>(std::max(threads, 1)), std::max<std::size_t>(n, 1));
@@ -31,19 +31,16 @@ void parallel_ranges(std::size_t n, int threads, F&& f) {
         return;
     }
     std::vector<std::exception_ptr> errors(t);
-    auto run = [&](std::size_t k) {
+    const auto ranges = static_cast<std::ptrdiff_t>(t);
+#pragma omp parallel for num_threads(static_cast<int>(t)) schedule(static, 1)
+    for (std::ptrdiff_t k = 0; k < ranges; ++k) {
+        const auto r = static_cast<std::size_t>(k);
         try {
-            f(n * k / t, n * (k + 1) / t, static_cast<int>(k));
+            f(n * r / t, n * (r + 1) / t, static_cast<int>(k));
         } catch (...) {
-            errors[k] = std::current_exception();
+            errors[r] = std::current_exception();
         }
-    };
-    {
-        std::vector<std::jthread> others;
-        others.reserve(t - 1);
-        for (std::size_t k = 1; k < t; ++k) others.emplace_back(run, k);
-        run(0);
-    }  // joined here
+    }
     for (const auto& e : errors) {
         if (e) std::rethrow_exception(e);
     }

@@ -66,7 +66,7 @@ template <int D>
 class AssemblyThreads {
 public:
     /// Fewer pairs than this per thread do not pay for starting one (docs/benchmarks.md).
-    static constexpr std::size_t min_pairs_per_thread = 2048;
+    static constexpr std::size_t min_pairs_per_thread = 1024;
 
     /// \throws InvalidParameter unless threads ≥ 1.
     explicit AssemblyThreads(int threads = 1) : threads_(threads) {

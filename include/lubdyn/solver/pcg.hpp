@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <span>
 #include <vector>
@@ -56,6 +57,26 @@ struct PcgWorkspace {
     std::vector<Eigen::Index> active, still;
 };
 
+/// \brief The vector operations of a PCG iteration, on one thread. A solver whose products
+/// run on threads passes its own with the same three members (`ConjugateGradient`), so that
+/// what is left of an iteration does not run on one.
+struct SerialVectorOps {
+    static double dot(Eigen::Ref<const Eigen::VectorXd> a, Eigen::Ref<const Eigen::VectorXd> b) { return a.dot(b); }
+    /// x += α p, r −= α q; returns ‖r‖², in one pass.
+    static double step(Eigen::Ref<Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<const Eigen::VectorXd> p,
+                       Eigen::Ref<const Eigen::VectorXd> q, double alpha) {
+        double rr = 0.0;
+        for (Eigen::Index k = 0; k < x.size(); ++k) {
+            x[k] += alpha * p[k];
+            r[k] -= alpha * q[k];
+            rr += r[k] * r[k];
+        }
+        return rr;
+    }
+    /// p = z + β p.
+    static void direction(Eigen::Ref<Eigen::VectorXd> p, Eigen::Ref<const Eigen::VectorXd> z, double beta) { p = z + beta * p; }
+};
+
 /// \brief How a PCG solve ended.
 struct PcgResult {
     std::size_t iterations = 0;  ///< summed over right-hand sides
@@ -74,9 +95,10 @@ struct PcgResult {
 /// `multiply(p, q)` writes q = A p for one column; `precondition(r, active, z)` writes, for each
 /// column c listed in `active`, z.col(c) = M⁻¹ r.col(c). Stops after `max_iterations`
 /// iterations or at a non-positive curvature pᵀA p, with x holding the last iterate.
-template <class Multiply, class Precondition>
+template <class Multiply, class Precondition, class VectorOps = SerialVectorOps>
 PcgResult pcg(Multiply&& multiply, Precondition&& precondition, const Eigen::MatrixXd& b, Eigen::MatrixXd& x,
-              double tolerance, int max_iterations, PcgWorkspace& w, std::span<const double> relaxation = {}) {
+              double tolerance, int max_iterations, PcgWorkspace& w, std::span<const double> relaxation = {},
+              const VectorOps& ops = {}) {
     const Eigen::Index n = b.rows(), m = b.cols();
     w.r.resize(n, m);
     w.p.resize(n, m);
@@ -104,15 +126,14 @@ PcgResult pcg(Multiply&& multiply, Precondition&& precondition, const Eigen::Mat
         w.still.clear();
         for (Eigen::Index c : w.active) {
             multiply(w.p.col(c), w.q.col(c));
-            const double curvature = w.p.col(c).dot(w.q.col(c));
+            const double curvature = ops.dot(w.p.col(c), w.q.col(c));
             if (!(curvature > 0.0)) {
                 result.indefinite = true;
                 break;
             }
             const double alpha = w.rz[static_cast<std::size_t>(c)] / curvature;
-            x.col(c) += alpha * w.p.col(c);
-            w.r.col(c) -= alpha * w.q.col(c);
-            if (w.r.col(c).norm() > w.target[static_cast<std::size_t>(c)]) w.still.push_back(c);
+            const double rr = ops.step(x.col(c), w.r.col(c), w.p.col(c), w.q.col(c), alpha);
+            if (std::sqrt(rr) > w.target[static_cast<std::size_t>(c)]) w.still.push_back(c);
         }
         result.iterations += w.active.size();
         if (result.indefinite) break;
@@ -120,8 +141,8 @@ PcgResult pcg(Multiply&& multiply, Precondition&& precondition, const Eigen::Mat
         if (w.active.empty()) break;
         precondition(w.r, w.active, w.z);
         for (Eigen::Index c : w.active) {
-            const double rz_next = w.r.col(c).dot(w.z.col(c));
-            w.p.col(c) = w.z.col(c) + (rz_next / w.rz[static_cast<std::size_t>(c)]) * w.p.col(c);
+            const double rz_next = ops.dot(w.r.col(c), w.z.col(c));
+            ops.direction(w.p.col(c), w.z.col(c), rz_next / w.rz[static_cast<std::size_t>(c)]);
             w.rz[static_cast<std::size_t>(c)] = rz_next;
         }
     }
