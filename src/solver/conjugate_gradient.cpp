@@ -235,8 +235,8 @@ struct BlockRows {
 // PCG's vector operations on the solver's threads where a vector is long enough to pay for a
 // parallel region (one per operation), on one otherwise.
 struct ThreadedVectorOps {
-    static constexpr std::size_t min_per_thread = 8192;  // entries, 64 kB
     int threads = 1;
+    std::size_t min_per_thread = 1;  // entries
 
     int team(Eigen::Index n) const { return threads_for(static_cast<std::size_t>(n), min_per_thread, threads); }
 
@@ -338,6 +338,7 @@ ConjugateGradient::ConjugateGradient(Options options) : impl_(std::make_unique<I
     require_in_range("tolerance", options.tolerance, 0.0, 1e-3);
     require_parameter(options.max_iterations >= 1, "max_iterations", options.max_iterations, ">= 1");
     require_parameter(options.threads >= 1, "threads", options.threads, ">= 1");
+    require_parameter(options.min_entries_per_thread >= 1, "min_entries_per_thread", options.min_entries_per_thread, ">= 1");
     impl_->options = options;
 }
 
@@ -388,7 +389,7 @@ void ConjugateGradient::solve(Eigen::MatrixXd& b, std::span<const double> relaxa
         m.precondition(r, cols, z);
     };
     const PcgResult result = pcg(multiply_by, precondition, m.rhs, m.x, m.options.tolerance, m.options.max_iterations, m.work,
-                                  relaxation, ThreadedVectorOps{.threads = m.options.threads});
+                                  relaxation, ThreadedVectorOps{.threads = m.options.threads, .min_per_thread = m.options.min_entries_per_thread});
     m.iterations += result.iterations;
     ++m.solves;
     if (!result.converged) {

@@ -37,7 +37,9 @@ TEMPLATE_TEST_CASE("conjugate gradients: dense random configurations solve to th
     const Eigen::VectorXd direct2 = velocities<2, TestType>(c2, f2, CholmodSolver{});
     for (const auto preconditioner : {Preconditioner::block_jacobi, Preconditioner::incomplete_cholesky}) {
         for (const int threads : {1, 2, 3}) {  // 3: ranges of rows that share the blocks unevenly
-            const ConjugateGradient cg({.tolerance = 1e-10, .preconditioner = preconditioner, .threads = threads});
+            // Vector operations on every thread too, however short the vectors.
+            const ConjugateGradient cg(
+                {.tolerance = 1e-10, .preconditioner = preconditioner, .threads = threads, .min_entries_per_thread = 1});
             INFO("preconditioner " << static_cast<int>(preconditioner) << ", threads " << threads);
             CHECK(relative(velocities<3, TestType>(c3, f3, cg), direct3) < 1e-7);
             CHECK(relative(velocities<2, TestType>(c2, f2, cg), direct2) < 1e-7);

@@ -46,9 +46,12 @@ public:
         double tolerance = 1e-6;
         int max_iterations = 1000;  ///< per solve; at N = 1000, φ = 0.56 a cold start needs ~300
         Preconditioner preconditioner = Preconditioner::block_jacobi;
-        /// OpenMP threads of the matrix–vector products and the block-Jacobi preconditioner
-        /// (a `num_threads` of their own: the process-wide setting is left alone).
+        /// OpenMP threads of the matrix–vector products, the block-Jacobi preconditioner and the
+        /// vector operations (a `num_threads` of their own: the process-wide setting is left alone).
         int threads = 1;
+        /// Entries of a vector a thread of the vector operations takes at least (fewer: one
+        /// thread), so that a parallel region is not started for less work than it costs.
+        std::size_t min_entries_per_thread = 8192;
     };
 
     ConjugateGradient();
