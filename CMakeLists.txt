@@ -48,6 +48,8 @@ target_include_directories(lubdyn INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(lubdyn INTERFACE cxx_std_20)
 target_link_libraries(lubdyn INTERFACE Eigen3::Eigen OpenMP::OpenMP_CXX)
+# lubdyn threads what --threads names; Eigen's own OpenMP products stay off, as without OpenMP.
+target_compile_definitions(lubdyn INTERFACE EIGEN_DONT_PARALLELIZE)
 
 add_subdirectory(src)
 

@@ -21,7 +21,8 @@ PairLubrication<M> pair_lubrication(const Lubrication<M>& lub, const PairGeometr
 }
 
 /// \brief Calls `f(pair_index, geometry, lubrication)` for every pair in lubrication range
-/// (ξ < ξ_max, contacts included). The one loop that assembly, forces and stress share.
+/// (ξ < ξ_max, contacts included): the loop that forces and stress share (the assembly has its
+/// own, which also overwrites the blocks of the pairs out of range).
 template <int D, LubricationModel M, class F>
 void for_each_lubricated_pair(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box,
                               std::span<const Vec3> positions, std::span<const double> radii,
