@@ -172,6 +172,24 @@ TEST_CASE("observables: N0 = N2 + N1/2 and the definitions", "[stress]") {
     }
 }
 
+TEST_CASE("observables: a ratio over a denominator that is zero to rounding is 0, not 10^15", "[stress]") {
+    // The tangential contact virial is traceless (F_t ⊥ r): its Π is rounding noise.
+    const auto sim = sheared(2, Coulomb{.kn = 1e4, .kt = 5e3, .mu = 0.5});
+    const Mat3 t = stress_of(sim).contact_tangential;
+    const double scale = t.cwiseAbs().maxCoeff();
+    REQUIRE(scale > 0.0);
+    CHECK(std::abs(t.trace()) < 1e-13 * scale);
+    const Rheology r = rheology(t);
+    CHECK(r.sigma_over_pi == 0.0);
+    CHECK(r.N0_over_pi == 0.0);
+    CHECK(r.N1_over_sigma == Approx(r.N1 / r.eta_r));
+    // A small pressure that is not rounding still divides.
+    Mat3 s = t;
+    s.diagonal().array() -= 1e-9 * scale;
+    CHECK(rheology(s).sigma_over_pi == Approx(rheology(s).eta_r / (1e-9 * scale + t.trace() / -3.0)));
+    CHECK(rheology(Mat3::Zero()).sigma_over_pi == 0.0);
+}
+
 TEST_CASE("observables: stress rotation angle matches the eigenvectors of the flow-plane stress", "[stress]") {
     for (double n1 : {-3.0, -0.4, 0.0, 0.7, 5.0}) {
         Mat3 s = Mat3::Zero();
