@@ -9,8 +9,11 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <numeric>
 #include <sstream>
+#include <tuple>
 #include <vector>
 
 namespace lubdyn {
@@ -70,6 +73,14 @@ struct BlockRows {
     std::vector<int> order;          // per block row: the block row of the original numbering
     std::vector<int> share;          // per thread, and one more: the block row its range begins at
     mutable std::vector<Eigen::VectorXd> partial;  // per thread after the first: its sums
+    // A particle's 6 dofs (U, Ω): the pair blocks of the form [[A, [b]×], [[c]×, D]], A and D
+    // symmetric, in 18 numbers instead of 36 (`pack_pair`); per row its diagonal block, then
+    // its pair blocks, each in 18 numbers, those without the structure (a sliding contact's
+    // springs) read whole from `values` instead.
+    bool packs = false;
+    std::vector<double> packed;
+    std::vector<char> whole;  // per block: it does not have the structure
+    std::size_t whole_blocks = 0;
 
     int find(int row, int col) const {
         const auto begin = column.begin() + start[static_cast<std::size_t>(row)];
@@ -180,19 +191,96 @@ struct BlockRows {
         }
     }
 
-    template <int B>
-    void multiply_blocks(const double* x, double* y) const {
-        constexpr int most = B == Eigen::Dynamic ? max_block : B;
-        using Block = Eigen::Matrix<double, B, B, 0, most, most>;
-        using Segment = Eigen::Matrix<double, B, 1, 0, most, 1>;
-        const auto block_at = [&](int k) { return Eigen::Map<const Block>(block(k), b, b); };
-        const auto segment = [&](const double* v, int r) { return Eigen::Map<const Segment>(v + static_cast<std::ptrdiff_t>(r) * b, b); };
-        const int parts = static_cast<int>(share.size()) - 1;
-        if (block_diagonal()) {
-#pragma omp parallel for num_threads(parts) schedule(static)
-            for (int r = 0; r < rows; ++r) Eigen::Map<Segment>(y + static_cast<std::ptrdiff_t>(r) * b, b).noalias() = block_at(r) * segment(x, r);
-            return;
+    // Where row r's blocks begin in `packed`: 36 numbers for each row before it, 18 for each
+    // of their pair blocks.
+    std::size_t packed_row(int r) const {
+        const auto rr = static_cast<std::size_t>(r);
+        return 18 * (rr + static_cast<std::size_t>(start[rr]));
+    }
+
+    // Packs the pair blocks that have the structure (b = 6), so that a product reads about
+    // half the bytes: at large N it waits on memory more than on arithmetic.
+    void pack(int threads) {
+        packs = b == 6 && !block_diagonal();
+        if (!packs) return;
+        whole.resize(column.size());
+        packed.resize(packed_row(rows));
+        std::size_t unpacked = 0;
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : unpacked)
+        for (int r = 0; r < rows; ++r) {
+            const int diagonal = start[static_cast<std::size_t>(r)];
+            double* out = std::copy_n(block(diagonal), 36, packed.data() + packed_row(r));
+            for (int k = diagonal + 1; k < start[static_cast<std::size_t>(r) + 1]; ++k, out += 18) {
+                const bool fits = pack_pair(block(k), out);
+                whole[static_cast<std::size_t>(k)] = fits ? 0 : 1;
+                unpacked += fits ? 0 : 1;
+            }
         }
+        whole_blocks = unpacked;
+    }
+
+    // A pair block of R_FU (and of h K_C) couples force to translation by A = X nn + Y (I − nn)
+    // and to rotation by Y ε·n, torque to translation by Y ε·n and to rotation by a symmetric
+    // D (MODEL.md sections 3 and 6): M = [[A, [b]×], [[c]×, D]] with [v]× w = v × w. Writes A's
+    // and D's upper triangles, then (b_k, −c_k) for k = 0, 1, 2 (18 numbers) from the
+    // column-major block m, and says whether m has that structure to 10⁻¹² of its largest entry.
+    static bool pack_pair(const double* m, double* s) {
+        const auto at = [m](int i, int j) { return m[i + 6 * j]; };
+        double scale = 0.0, off = 0.0;
+        for (int e = 0; e < 36; ++e) scale = std::max(scale, std::abs(m[e]));
+        for (const int d : {0, 3}) {  // A, then D
+            for (int i = 0; i < 3; ++i) {
+                for (int j = i; j < 3; ++j) {
+                    *s++ = 0.5 * (at(d + i, d + j) + at(d + j, d + i));
+                    off = std::max(off, std::abs(at(d + i, d + j) - at(d + j, d + i)));
+                }
+            }
+        }
+        for (int i = 0; i < 3; ++i) {
+            const int j = (i + 1) % 3, k = (i + 2) % 3;  // [v]×: (k, j) = v_i = −(j, k)
+            for (const auto& [r, c, sign] : {std::tuple{0, 3, 1.0}, std::tuple{3, 0, -1.0}}) {  // b_i, −c_i
+                *s++ = sign * 0.5 * (at(r + k, c + j) - at(r + j, c + k));
+                off = std::max({off, std::abs(at(r + k, c + j) + at(r + j, c + k)), std::abs(at(r + i, c + i))});
+            }
+        }
+        return off <= 1e-12 * scale;
+    }
+
+    // Two lanes of a product: row r's sum (M x_c) and column c's output (Mᵀ x_r), which take
+    // the same coefficients of M: one vector operation serves both (SSE2, NEON).
+    using Lanes = double __attribute__((vector_size(16)));
+    static Lanes lanes(const double* p) {
+        Lanes v;
+        std::memcpy(&v, p, sizeof v);
+        return v;
+    }
+    static Lanes swapped(Lanes v) { return __builtin_shufflevector(v, v, 1, 0); }
+
+    // o_i = (sum_i, z_i) += ((M x)_i, (Mᵀ w)_i) for a packed pair block s, with
+    // Mᵀ = [[A, −[c]×], [−[b]×, D]]; the first lanes of o carry the row's sums from block to block.
+    static void multiply_pair(const double* s, const double* x, const double* w, Lanes* o, double* z) {
+        Lanes v[6], a[6], d[6];
+        for (int i = 0; i < 6; ++i) {
+            v[i] = Lanes{x[i], w[i]};
+            a[i] = Lanes{s[i], s[i]};
+            d[i] = Lanes{s[6 + i], s[6 + i]};
+            o[i][1] = z[i];
+        }
+        const Lanes u0 = lanes(s + 12), u1 = lanes(s + 14), u2 = lanes(s + 16);  // (b_k, −c_k)
+        const Lanes t0 = swapped(u0), t1 = swapped(u1), t2 = swapped(u2);        // (−c_k, b_k)
+        o[0] += a[0] * v[0] + a[1] * v[1] + a[2] * v[2] + u1 * v[5] - u2 * v[4];
+        o[1] += a[1] * v[0] + a[3] * v[1] + a[4] * v[2] + u2 * v[3] - u0 * v[5];
+        o[2] += a[2] * v[0] + a[4] * v[1] + a[5] * v[2] + u0 * v[4] - u1 * v[3];
+        o[3] += t2 * v[1] - t1 * v[2] + d[0] * v[3] + d[1] * v[4] + d[2] * v[5];
+        o[4] += t0 * v[2] - t2 * v[0] + d[1] * v[3] + d[3] * v[4] + d[4] * v[5];
+        o[5] += t1 * v[0] - t0 * v[1] + d[2] * v[3] + d[4] * v[4] + d[5] * v[5];
+        for (int i = 0; i < 6; ++i) z[i] = o[i][1];
+    }
+
+    // The rows of each thread's range, and the sums of the threads after the first added into y.
+    template <class Rows>
+    void multiply_rows(double* y, Rows&& rows_of) const {
+        const int parts = static_cast<int>(share.size()) - 1;
         const auto n = static_cast<std::ptrdiff_t>(rows) * b;
 #pragma omp parallel num_threads(parts)
         {
@@ -201,16 +289,7 @@ struct BlockRows {
                 double* out = t == 0 ? y : partial[static_cast<std::size_t>(t) - 1].data();
                 const int from = share[static_cast<std::size_t>(t)], to = share[static_cast<std::size_t>(t) + 1];
                 std::fill(out + static_cast<std::ptrdiff_t>(from) * b, out + n, 0.0);
-                for (int r = from; r < to; ++r) {
-                    const Segment xr = segment(x, r);
-                    Segment sum = block_at(start[static_cast<std::size_t>(r)]) * xr;
-                    for (int k = start[static_cast<std::size_t>(r)] + 1; k < start[static_cast<std::size_t>(r) + 1]; ++k) {
-                        const int c = column[static_cast<std::size_t>(k)];
-                        sum.noalias() += block_at(k) * segment(x, c);
-                        Eigen::Map<Segment>(out + static_cast<std::ptrdiff_t>(c) * b, b).noalias() += block_at(k).transpose() * xr;
-                    }
-                    Eigen::Map<Segment>(out + static_cast<std::ptrdiff_t>(r) * b, b) += sum;
-                }
+                rows_of(from, to, out);
             }
 #pragma omp barrier
 #pragma omp for schedule(static)
@@ -222,8 +301,62 @@ struct BlockRows {
         }
     }
 
-    // y = A x on the threads `divide` was given; fixed-size blocks for a particle's 6 and 3 dofs.
+    void multiply_packed(const double* x, double* y) const {
+        using Vec6 = Eigen::Matrix<double, 6, 1>;
+        using Mat6 = Eigen::Matrix<double, 6, 6>;
+        multiply_rows(y, [&](int from, int to, double* out) {
+            for (int r = from; r < to; ++r) {
+                const double* s = packed.data() + packed_row(r);
+                const double* xr = x + static_cast<std::ptrdiff_t>(r) * 6;
+                Vec6 sum = Eigen::Map<const Mat6>(s) * Eigen::Map<const Vec6>(xr);
+                s += 36;
+                Lanes o[6];
+                for (int i = 0; i < 6; ++i) o[i] = Lanes{0.0, 0.0};
+                for (int k = start[static_cast<std::size_t>(r)] + 1; k < start[static_cast<std::size_t>(r) + 1]; ++k, s += 18) {
+                    const auto c = static_cast<std::ptrdiff_t>(column[static_cast<std::size_t>(k)]) * 6;
+                    if (!whole[static_cast<std::size_t>(k)]) {
+                        multiply_pair(s, x + c, xr, o, out + c);
+                        continue;
+                    }
+                    const Eigen::Map<const Mat6> m(block(k));
+                    sum.noalias() += m * Eigen::Map<const Vec6>(x + c);
+                    Eigen::Map<Vec6>(out + c).noalias() += m.transpose() * Eigen::Map<const Vec6>(xr);
+                }
+                for (int i = 0; i < 6; ++i) out[static_cast<std::ptrdiff_t>(r) * 6 + i] += sum[i] + o[i][0];
+            }
+        });
+    }
+
+    template <int B>
+    void multiply_blocks(const double* x, double* y) const {
+        constexpr int most = B == Eigen::Dynamic ? max_block : B;
+        using Block = Eigen::Matrix<double, B, B, 0, most, most>;
+        using Segment = Eigen::Matrix<double, B, 1, 0, most, 1>;
+        const auto block_at = [&](int k) { return Eigen::Map<const Block>(block(k), b, b); };
+        const auto segment = [&](const double* v, int r) { return Eigen::Map<const Segment>(v + static_cast<std::ptrdiff_t>(r) * b, b); };
+        if (block_diagonal()) {
+#pragma omp parallel for num_threads(static_cast<int>(share.size()) - 1) schedule(static)
+            for (int r = 0; r < rows; ++r) Eigen::Map<Segment>(y + static_cast<std::ptrdiff_t>(r) * b, b).noalias() = block_at(r) * segment(x, r);
+            return;
+        }
+        multiply_rows(y, [&](int from, int to, double* out) {
+            for (int r = from; r < to; ++r) {
+                const Segment xr = segment(x, r);
+                Segment sum = block_at(start[static_cast<std::size_t>(r)]) * xr;
+                for (int k = start[static_cast<std::size_t>(r)] + 1; k < start[static_cast<std::size_t>(r) + 1]; ++k) {
+                    const int c = column[static_cast<std::size_t>(k)];
+                    sum.noalias() += block_at(k) * segment(x, c);
+                    Eigen::Map<Segment>(out + static_cast<std::ptrdiff_t>(c) * b, b).noalias() += block_at(k).transpose() * xr;
+                }
+                Eigen::Map<Segment>(out + static_cast<std::ptrdiff_t>(r) * b, b) += sum;
+            }
+        });
+    }
+
+    // y = A x on the threads `divide` was given: a particle's 6 dofs as `pack` left them,
+    // fixed-size blocks of 3 dofs, or any other size.
     void multiply(const double* x, double* y) const {
+        if (packs) return multiply_packed(x, y);
         switch (b) {
         case 6: multiply_blocks<6>(x, y); break;
         case 3: multiply_blocks<3>(x, y); break;
@@ -358,6 +491,7 @@ void ConjugateGradient::factorize(const SymmetricCsc& a) {
     Impl& m = *impl_;
     if (a.block != m.full.b || a.values.size() != m.full.first.size()) analyze(a);
     m.full.fill(a, m.options.threads);
+    m.full.pack(m.options.threads);
     m.ready = true;
     if (m.options.preconditioner == Preconditioner::block_jacobi) {
         m.invert_blocks();
@@ -407,5 +541,10 @@ void ConjugateGradient::solve(Eigen::MatrixXd& b, std::span<const double> relaxa
 std::size_t ConjugateGradient::iterations() const { return impl_->iterations; }
 std::size_t ConjugateGradient::solves() const { return impl_->solves; }
 const ConjugateGradient::Options& ConjugateGradient::options() const { return impl_->options; }
+ConjugateGradient::PairBlocks ConjugateGradient::pair_blocks() const {
+    const BlockRows& m = impl_->full;
+    if (!m.packs) return {.packed = 0, .whole = m.column.size() - static_cast<std::size_t>(m.rows)};
+    return {.packed = m.column.size() - static_cast<std::size_t>(m.rows) - m.whole_blocks, .whole = m.whole_blocks};
+}
 
 }  // namespace lubdyn

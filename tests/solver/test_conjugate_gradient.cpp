@@ -66,6 +66,47 @@ TEST_CASE("conjugate gradients: the residual meets the tolerance on R_FU and on 
     }
 }
 
+TEST_CASE("conjugate gradients: pair blocks are read packed where they have lubrication's structure, whole otherwise", "[solver]") {
+    const auto c = init::random_bidisperse<3>({.n = 150, .phi = 0.57, .seed = 26});
+    PairList<3> list;
+    list.build(c.box, c.particles.position, c.particles.radius);
+    VelocitySolver<3, SqueezeTangential, EigenCholesky> vs;
+    vs.update(c.box, c.particles.position, c.particles.radius, list.pairs());
+    const auto dense = [](const SymmetricCsc& a) {
+        Eigen::MatrixXd m = Eigen::MatrixXd::Zero(a.n, a.n);
+        for (int col = 0; col < a.n; ++col) {
+            for (int k = a.colptr[col]; k < a.colptr[col + 1]; ++k) m(a.rowind[k], col) = m(col, a.rowind[k]) = a.values[k];
+        }
+        return m;
+    };
+    const Eigen::MatrixXd b = Eigen::MatrixXd::Random(900, 2);
+    const auto solve = [&](const SymmetricCsc& a, int threads, std::size_t whole) {
+        ConjugateGradient cg({.tolerance = 1e-12, .threads = threads, .min_entries_per_thread = 1});
+        cg.analyze(a);
+        cg.factorize(a);
+        CHECK(cg.pair_blocks().whole == whole);
+        CHECK(cg.pair_blocks().packed + whole == list.pairs().size());
+        Eigen::MatrixXd x = b;
+        cg.solve(x);
+        return x;
+    };
+    SymmetricCsc a = vs.resistance().csc();
+    // One entry of a pair block's force–translation part changed: still symmetric and
+    // positive definite, no longer of the packed structure.
+    SymmetricCsc broken = a;
+    const int col = 6 * static_cast<int>(list.pairs()[3].j) + 1;  // U_y of j: the first entries are a pair block's
+    REQUIRE(broken.rowind[static_cast<std::size_t>(broken.colptr[col])] / 6 < static_cast<int>(list.pairs()[3].j));
+    broken.values[static_cast<std::size_t>(broken.colptr[col])] += 0.01;
+    for (const int threads : {1, 2, 3}) {
+        INFO("threads " << threads);
+        const Eigen::MatrixXd expected = dense(a).llt().solve(b), expected_broken = dense(broken).llt().solve(b);
+        const auto rel = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) { return (x - y).norm() / y.norm(); };
+        CHECK(rel(solve(a, threads, 0), expected) < 1e-9);
+        CHECK(rel(solve(broken, threads, 1), expected_broken) < 1e-9);
+        CHECK(rel(expected_broken, expected) > 1e-6);  // the change is seen
+    }
+}
+
 TEST_CASE("conjugate gradients: a warm start from the last solution needs fewer iterations than a cold one", "[solver]") {
     const auto c = init::random_bidisperse<3>({.n = 200, .phi = 0.55, .seed = 22});
     PairList<3> list;
@@ -115,6 +156,8 @@ TEST_CASE("conjugate gradients: implicit springs (R_FU + h K_C) follow the direc
     }
     CHECK(direct.contact_count() > 0);
     CHECK(iterative.velocity_solver().augmented_linear_solver().iterations() > 0);
+    // Sticking springs keep the structure of lubrication, sliding ones not.
+    CHECK(iterative.velocity_solver().augmented_linear_solver().pair_blocks().packed > 0);
 }
 
 TEST_CASE("conjugate gradients: a solve that misses its cap names it, or falls back to a factorization", "[solver]") {

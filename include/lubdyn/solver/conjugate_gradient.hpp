@@ -25,7 +25,9 @@ public:
 /// solutions of each column (the previous steps' velocities). `factorize` builds only the
 /// preconditioner and copies the upper triangle into block rows of SymmetricCsc::block × block
 /// dense blocks (1/block² of its indices), so that a product reads each block once and applies
-/// it and its transpose, rows in parallel on `threads` in ranges of equal shares of the blocks.
+/// it and its transpose, rows in parallel on `threads` in ranges of equal shares of the blocks;
+/// with a particle's 6 dofs, a pair block of lubrication's structure is kept in 18 numbers
+/// instead of 36 (`pair_blocks`).
 /// The products run in a numbering of their own, reverse Cuthill–McKee on the pairs, which
 /// keeps a row's neighbours' entries in cache; `solve` takes and gives the original one.
 ///
@@ -78,6 +80,15 @@ public:
     /// \brief Calls of `solve` so far.
     std::size_t solves() const;
     const Options& options() const;
+    /// \brief How the products of the last factorized matrix read its pair (off-diagonal)
+    /// blocks: with 6 dofs per particle, a block [[A, [b]×], [[c]×, D]] (A, D symmetric,
+    /// [v]× w = v × w: the structure of lubrication and of a sticking contact's springs) packed
+    /// in 18 numbers instead of 36, which halves the bytes a product reads; any other block
+    /// (a sliding contact's springs, other block sizes) whole.
+    struct PairBlocks {
+        std::size_t packed = 0, whole = 0;
+    };
+    PairBlocks pair_blocks() const;
 
 private:
     struct Impl;
