@@ -80,7 +80,6 @@ struct BlockRows {
     bool packs = false;
     std::vector<double> packed;
     std::vector<char> whole;  // per block: it does not have the structure
-    std::size_t whole_blocks = 0;
 
     int find(int row, int col) const {
         const auto begin = column.begin() + start[static_cast<std::size_t>(row)];
@@ -205,18 +204,14 @@ struct BlockRows {
         if (!packs) return;
         whole.resize(column.size());
         packed.resize(packed_row(rows));
-        std::size_t unpacked = 0;
-#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : unpacked)
+#pragma omp parallel for num_threads(threads) schedule(static)
         for (int r = 0; r < rows; ++r) {
             const int diagonal = start[static_cast<std::size_t>(r)];
             double* out = std::copy_n(block(diagonal), 36, packed.data() + packed_row(r));
             for (int k = diagonal + 1; k < start[static_cast<std::size_t>(r) + 1]; ++k, out += 18) {
-                const bool fits = pack_pair(block(k), out);
-                whole[static_cast<std::size_t>(k)] = fits ? 0 : 1;
-                unpacked += fits ? 0 : 1;
+                whole[static_cast<std::size_t>(k)] = pack_pair(block(k), out) ? 0 : 1;
             }
         }
-        whole_blocks = unpacked;
     }
 
     // A pair block of R_FU (and of h K_C) couples force to translation by A = X nn + Y (I − nn)
@@ -543,8 +538,9 @@ std::size_t ConjugateGradient::solves() const { return impl_->solves; }
 const ConjugateGradient::Options& ConjugateGradient::options() const { return impl_->options; }
 ConjugateGradient::PairBlocks ConjugateGradient::pair_blocks() const {
     const BlockRows& m = impl_->full;
-    if (!m.packs) return {.packed = 0, .whole = m.column.size() - static_cast<std::size_t>(m.rows)};
-    return {.packed = m.column.size() - static_cast<std::size_t>(m.rows) - m.whole_blocks, .whole = m.whole_blocks};
+    const std::size_t pairs = m.column.size() - static_cast<std::size_t>(m.rows);
+    const auto whole = m.packs ? static_cast<std::size_t>(std::count(m.whole.begin(), m.whole.end(), 1)) : pairs;
+    return {.packed = pairs - whole, .whole = whole};
 }
 
 }  // namespace lubdyn

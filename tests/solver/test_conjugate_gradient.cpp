@@ -97,10 +97,10 @@ TEST_CASE("conjugate gradients: pair blocks are read packed where they have lubr
     const int col = 6 * static_cast<int>(list.pairs()[3].j) + 1;  // U_y of j: the first entries are a pair block's
     REQUIRE(broken.rowind[static_cast<std::size_t>(broken.colptr[col])] / 6 < static_cast<int>(list.pairs()[3].j));
     broken.values[static_cast<std::size_t>(broken.colptr[col])] += 0.01;
+    const Eigen::MatrixXd expected = dense(a).llt().solve(b), expected_broken = dense(broken).llt().solve(b);
+    const auto rel = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) { return (x - y).norm() / y.norm(); };
     for (const int threads : {1, 2, 3}) {
         INFO("threads " << threads);
-        const Eigen::MatrixXd expected = dense(a).llt().solve(b), expected_broken = dense(broken).llt().solve(b);
-        const auto rel = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) { return (x - y).norm() / y.norm(); };
         CHECK(rel(solve(a, threads, 0), expected) < 1e-9);
         CHECK(rel(solve(broken, threads, 1), expected_broken) < 1e-9);
         CHECK(rel(expected_broken, expected) > 1e-6);  // the change is seen
