@@ -150,8 +150,8 @@ TEST_CASE("implicit contacts: R_FU + h K_C is symmetric positive definite on den
     CHECK(added.maxCoeff() > 1.0);
 }
 
-TEST_CASE("implicit contacts: the velocities solve the implicit system and split into V_H and V_C exactly",
-          "[implicit]") {
+TEST_CASE("implicit contacts: the scheme's velocities solve the implicit system, the state's the model, split into "
+          "V_H and V_C exactly", "[implicit]") {
     auto c = init::random_bidisperse<3>({.n = 60, .phi = 0.58, .seed = 22});
     Simulation sim(c, Lubrication<SqueezeTangential>{}, Coulomb{.kn = 1e5, .kt = 5e4, .mu = 1.0},
                    LinearlyImplicitEuler{}, MaxDisplacement{.d_max = 2e-3});
@@ -159,33 +159,44 @@ TEST_CASE("implicit contacts: the velocities solve the implicit system and split
     REQUIRE(sim.contact_count() > 10);
     const auto& vs = sim.velocity_solver();
     auto relative = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).norm() / b.norm(); };
-    // V_H from R_FU alone, V_C from the spring force at the end of the step.
+    // The scheme moves with the spring force at the end of its step, F_C(x) − h K_C U, pair by
+    // pair (built here by hand from the states), which (R_FU + h K_C) V balances.
+    const ShearSolution& sol = sim.solution();
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(sol.v.size()), f_state = f;
+    const double h = sim.solved_dt();
+    auto generalized = [](const PairGeometry& g, const ContactForce& fc) {
+        PairVector ft;
+        ft << fc.total(), (g.ai * g.n).cross(fc.tangential), -fc.total(), (g.aj * g.n).cross(fc.tangential);
+        return ft;
+    };
+    auto add = [](Eigen::VectorXd& to, const Pair& p, const PairVector& ft) {
+        to.segment<6>(6 * p.i) += ft.head<6>();
+        to.segment<6>(6 * p.j) += ft.tail<6>();
+    };
+    sim.for_each_contact([&](const Pair& p, const PairGeometry& g, const Coulomb::State& s) {
+        const ContactForce f0 = sim.contact_law().force(g, s);
+        const PairVector u = imposed_pair_velocity<3>(g) + pair_velocity_relative_to_flow<3>(sol.v, p.i, p.j);
+        const PairVector implicit = generalized(g, f0) - h * contact_stiffness_matrix(g, sim.contact_law().stiffness(g, s)) * u;
+        add(f, p, implicit);
+        add(f_state, p, generalized(g, f0));
+        // The scheme's pair forces are the same forces, torques from the lever arms.
+        const ContactForce* fp = sol.springs.find(p);
+        REQUIRE(fp != nullptr);
+        CHECK((generalized(g, *fp) - implicit).norm() < 1e-10 * implicit.norm());
+    });
+    CHECK(relative(sol.f_contact, f) < 1e-12);
+    // What the simulation reports is the state's: the springs' forces in the state, the model's
+    // velocities R_FU V = R_FE:E∞ + F_C(x), split into V_H from R_FU alone and V_C from F_C.
+    CHECK(relative(sim.contact_force(), f_state) < 1e-12);
+    CHECK(relative(vs.resistance().multiply(sim.velocity()), vs.strain_force() + f_state) < 1e-9);
     CHECK(relative(vs.resistance().multiply(sim.velocity_hydro()), vs.strain_force()) < 1e-9);
     CHECK(relative(vs.resistance().multiply(sim.velocity_contact()), sim.contact_force()) < 1e-9);
     CHECK((sim.velocity_hydro() + sim.velocity_contact() - sim.velocity()).norm() < 1e-14 * sim.velocity().norm());
-    // That spring force is F_C(x) − h K_C U, pair by pair (built here by hand from the states).
-    Eigen::VectorXd f = Eigen::VectorXd::Zero(sim.velocity().size());
-    const double h = sim.solved_dt();
     sim.for_each_contact([&](const Pair& p, const PairGeometry& g, const Coulomb::State& s) {
-        const ContactForce f0 = sim.contact_law().force(g, s);
-        PairVector ft;
-        ft << f0.total(), (g.ai * g.n).cross(f0.tangential), -f0.total(), (g.aj * g.n).cross(f0.tangential);
-        const PairVector u = imposed_pair_velocity<3>(g) + pair_velocity_relative_to_flow<3>(sim.velocity(), p.i, p.j);
-        ft -= h * contact_stiffness_matrix(g, sim.contact_law().stiffness(g, s)) * u;
-        f.segment<6>(6 * p.i) += ft.head<6>();
-        f.segment<6>(6 * p.j) += ft.tail<6>();
+        CHECK((sim.spring_force(p, g).total() - sim.contact_law().force(g, s).total()).norm() == 0.0);
     });
-    CHECK(relative(sim.contact_force(), f) < 1e-12);
-    // The pair forces the stress uses are the same forces, torques from the lever arms.
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(f.size());
-    sim.for_each_contact([&](const Pair& p, const PairGeometry& geo, const Coulomb::State&) {
-        const ContactForce fp = sim.spring_force(p, geo);
-        g.segment<3>(6 * p.i) += fp.total();
-        g.segment<3>(6 * p.i + 3) += (geo.ai * geo.n).cross(fp.tangential);
-        g.segment<3>(6 * p.j) -= fp.total();
-        g.segment<3>(6 * p.j + 3) += (geo.aj * geo.n).cross(fp.tangential);
-    });
-    CHECK(relative(g, f) < 1e-10);
+    // and differs from the scheme's, which belongs to the step after the state.
+    CHECK(relative(sol.v, sim.velocity()) > 1e-6);
 }
 
 TEST_CASE("implicit contacts: a 2D monolayer solves the restricted implicit system", "[implicit]") {

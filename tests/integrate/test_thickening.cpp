@@ -135,7 +135,10 @@ TEMPLATE_TEST_CASE("stress control: the stress is affine in the rate, and the ra
     if constexpr (!TestType::implicit_springs) CHECK(sim.rate() == Approx(2.0).epsilon(1e-10));
     double time = 0.0;
     for (int k = 0; k < 30; ++k) {
-        const double rate = sim.rate();
+        // The state's rate carries the imposed stress in the state; the step moves at the rate
+        // its scheme solved for (the same with explicit springs).
+        const double rate = sim.solution().rate;
+        if constexpr (!TestType::implicit_springs) CHECK(sim.rate() == rate);
         CHECK(shear_stress_of(sim) == Approx(sigma).epsilon(1e-10));
         time += sim.step() / rate;
     }
@@ -162,8 +165,8 @@ TEMPLATE_TEST_CASE("stress control with the reused factor: V and the rate stay w
         auto state = direct.prepare(sim.configuration());
         state.contacts = direct.restored_contacts(state, sim.contact_history());
         const ShearSolution d = direct.solve(state, TestType::implicit_springs ? sim.solved_dt() : 0.0, 1.0);
-        worst_v = std::max(worst_v, (sim.velocity() - d.v).norm() / d.v.norm());
-        worst_rate = std::max(worst_rate, std::abs(sim.rate() / d.rate - 1.0));
+        worst_v = std::max(worst_v, (sim.solution().v - d.v).norm() / d.v.norm());
+        worst_rate = std::max(worst_rate, std::abs(sim.solution().rate / d.rate - 1.0));
     }
     INFO("largest relative error of V " << worst_v << " and of the rate " << worst_rate << " at tolerance " << tolerance);
     CHECK(worst_v < 100.0 * tolerance);

@@ -23,14 +23,70 @@ auto sheared(std::uint64_t seed, Law law, int steps = 150, Scheme scheme = {}) {
     return sim;
 }
 
+// The model's stress of a state (MODEL.md sections 2 and 7) by an evaluation of its own: R_FU
+// and R_FE:E∞ from a fresh assembly of the state's pairs, the law's spring forces in the
+// contact states, dense solves R_FU V_H = R_FE:E∞ and R_FU V = R_FE:E∞ + F_C.
+template <class Sim>
+StressComponents model_stress_of(const Sim& sim) {
+    VelocitySolver<3, SqueezeTangential, CholmodSolver> vs(sim.lubrication());
+    PairList<3> list({.max_gap = sim.lubrication().range(), .skin = 0.3});
+    list.build(sim.box(), sim.positions(), sim.radii());
+    vs.update(sim.box(), sim.positions(), sim.radii(), list.pairs());
+    const auto& law = sim.contact_law();
+    auto spring = [&](const Pair& p, const PairGeometry& g) {
+        const auto* s = sim.contact_history().find(p);
+        return law.force(g, s ? *s : typename Sim::ContactState{});
+    };
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(vs.strain_force().size());
+    for (const Pair& p : list.pairs()) {
+        const PairGeometry g = pair_geometry(sim.box(), sim.positions(), sim.radii(), p);
+        if (!g.in_contact()) continue;
+        const ContactForce c = spring(p, g);
+        f.segment<3>(6 * p.i) += c.total();
+        f.segment<3>(6 * p.i + 3) += (g.ai * g.n).cross(c.tangential);
+        f.segment<3>(6 * p.j) -= c.total();
+        f.segment<3>(6 * p.j + 3) += (g.aj * g.n).cross(c.tangential);
+    }
+    const auto llt = vs.resistance().dense().llt();
+    const Eigen::VectorXd vh = llt.solve(vs.strain_force()), v = llt.solve(vs.strain_force() + f);
+    return compute_stress(sim.lubrication(), sim.box(), sim.positions(), sim.radii(), list.pairs(), vh,
+                          Eigen::VectorXd(v - vh), spring);
+}
+
 }  // namespace
+
+TEMPLATE_TEST_CASE("stress: every scheme reports the state's stress, the model's at the state, whatever its step",
+                   "[stress]", Euler, PredictorCorrector, LinearlyImplicitEuler) {
+    // An overlapping start (contacts at strain 0) and a sheared state: the stress a simulation
+    // reports, each component, equals the model's of that state (for linearly implicit springs
+    // too, whose velocities belong to the step after it: d_max 4e-3 and 5e-5 alike).
+    const Coulomb law{.kn = 1e5, .kt = 5e4, .mu = 1.0};
+    auto config = init::random_bidisperse<3>({.n = 100, .phi = 0.57, .seed = 9});
+    for (double& a : config.particles.radius) a *= 1.004;  // pairs within 0.8 % of touching overlap
+    for (double dmax : {4e-3, 5e-5}) {
+        Simulation sim(config, Lubrication<SqueezeTangential>{}, law, TestType{}, MaxDisplacement{.d_max = dmax});
+        REQUIRE(sim.contact_count() > 5);
+        for (int stage = 0; stage < 2; ++stage) {
+            INFO("d_max " << dmax << (stage ? ", sheared" : ", at the start"));
+            const StressComponents s = stress_of(sim), m = model_stress_of(sim);
+            for (auto part : {&StressComponents::total, &StressComponents::contact, &StressComponents::hydro,
+                              &StressComponents::reduced}) {
+                CHECK(((s.*part)() - (m.*part)()).norm() < 1e-9 * m.total().norm());
+            }
+            const Rheology r = rheology(s.total()), rm = rheology(m.total());
+            CHECK(r.pressure == Approx(rm.pressure).epsilon(1e-8));
+            CHECK(r.N1 == Approx(rm.N1).epsilon(1e-8).margin(1e-8 * rm.eta_r));
+            for (int k = 0; k < 60; ++k) sim.step();
+        }
+    }
+}
 
 TEMPLATE_TEST_CASE("stress: components sum to the stress computed from the undivided velocity", "[stress]", Euler,
                    PredictorCorrector, LinearlyImplicitEuler) {
     const auto sim = sheared(1, Coulomb{.kn = 1e4, .kt = 5e3, .mu = 0.5}, 150, TestType{});
     const StressComponents split = stress_of(sim);
     // The same state with V = V_H + V_C put in one piece: no split at all (the spring force is
-    // the one the velocities balance, with implicit springs the force at the end of the step).
+    // the one the state's velocities balance).
     const Eigen::VectorXd zero = Eigen::VectorXd::Zero(sim.velocity().size());
     const StressComponents whole = compute_stress(sim.lubrication(), sim.box(), sim.positions(), sim.radii(), sim.pairs(),
                                                   sim.velocity(), zero, [&](const Pair& p, const PairGeometry& g) {
@@ -93,8 +149,7 @@ TEMPLATE_TEST_CASE("stress: squeeze-only frictionless scenes solve translations 
                    "[stress]", Euler, LinearlyImplicitEuler) {
     // Rotations stay with the flow (Ω = Ω∞) and V_H, V and the stress equal those of the full
     // 6N system solved here densely: R_FU V_H = R_FE:E∞ and R_FU V = R_FE:E∞ + F_C, with F_C the
-    // force the velocities balance (for implicit springs F_C(x) − h K_C U, so this is the
-    // implicit system (R_FU + h K_C) V = R_FE:E∞ + F_C(x) − h K_C U∞).
+    // springs' force in the state, which the state's velocities balance (with either scheme).
     auto c = init::random_bidisperse<3>({.n = 70, .phi = 0.57, .seed = 5});
     Simulation sim(c, Lubrication<SqueezeOnly>{}, Frictionless{.kn = 1e4}, TestType{}, MaxDisplacement{.d_max = 1e-3});
     for (int k = 0; k < 60; ++k) sim.step();

@@ -60,6 +60,9 @@ struct ShearSolution {
     double rate = 1.0;      ///< γ̇ (units F₀/(6πη₀a²); 1 without a force scale)
     bool rate_held = false; ///< stress control: the rate is ShearFlow's held rate (σ_xy above the imposed stress)
     std::uint64_t assembly = 0;  ///< which assembly of the system's R_FU it was solved with
+    /// V_H = R_FU⁻¹ (R_FE : E∞) where the solve gave it with V (explicit springs, under stress
+    /// control or for a measurement); empty otherwise (`ShearSystem::velocity_hydro` solves it).
+    Eigen::VectorXd v_hydro;
 };
 
 /// \brief Velocities to move with and contact sliding velocities, at one instant.
@@ -177,9 +180,11 @@ public:
     /// stress control the velocities stay linear in the rate (MODEL.md section 9). Under rate
     /// control pass the rate, or 1 with the step in time (a restart). Where the forces alone
     /// carry an imposed stress the rate is ShearFlow's held rate (`rate_held`).
+    /// A `measurement` (explicit springs only) also solves V_H with V, in the same solve, and
+    /// leaves no trace on the solves of the steps (stress control's record of the rate).
     /// \throws NumericalError if R_FU (+ τ K_C) is not positive definite, V is not finite, or
     /// the stress split has no positive s_H.
-    Solution solve(const State& s, double tau, double planned_rate) {
+    Solution solve(const State& s, double tau, double planned_rate, bool measurement = false) {
         Solution sol;
         sol.tau_time = tau / planned_rate;
         const std::size_t n = s.config.particles.size();
@@ -222,7 +227,9 @@ public:
         } else {
             solver_.update(s.config.box, positions(s), radii(s), pairs_.pairs(), visit);
         }
-        Eigen::MatrixXd x(forces.size(), split ? 2 : 1);
+        // Rate control's measurement: V_H as a second column.
+        const bool hydro_column = measurement && !split && !(sol.tau_time > 0.0);
+        Eigen::MatrixXd x(forces.size(), split || hydro_column ? 2 : 1);
         {
             Eigen::VectorXd driven = split ? Eigen::VectorXd(u0 * forces) : Eigen::VectorXd(forces / flow_.imposed_rate());
             for (std::size_t c = 0; c < springs.tauK.size(); ++c) {
@@ -231,6 +238,7 @@ public:
             }
             x.col(0) = solver_.strain_force() + driven;
             if (split) x.col(1) = forces;
+            if (hydro_column) x.col(1) = solver_.strain_force();
         }
         const std::array<double, 2> relaxation{1.0, split ? forces_relaxation(x, u0) : 1.0};
         if (sol.tau_time > 0.0) {
@@ -245,12 +253,15 @@ public:
         sol.rate = flow_.rate(stress.s_H, stress.s_C);
         sol.rate_held = flow_.held(sol.rate, stress.s_H);
         sol.v = split ? Eigen::VectorXd(x.col(0) + x.col(1) / sol.rate) : Eigen::VectorXd(x.col(0));
-        if (split) remember_inverse_rate(1.0 / sol.rate);
+        if (hydro_column) sol.v_hydro = x.col(1);
+        if (split && !(sol.tau_time > 0.0)) sol.v_hydro = x.col(0);  // the flow's motion, R_FU⁻¹ (R_FE : E∞)
+        if (split && !measurement) remember_inverse_rate(1.0 / sol.rate);
         sol.tau = sol.tau_time * sol.rate;
         sol.f_contact = forces / sol.rate;
         sol.springs = end_of_step_springs(springs, sol.v, 1.0 / sol.rate, sol.f_contact);
         sol.assembly = ++assemblies_;
         require_finite(s, sol.v, "velocities");
+        if (sol.v_hydro.size() > 0) require_finite(s, sol.v_hydro, "velocities V_H");
         return sol;
     }
 

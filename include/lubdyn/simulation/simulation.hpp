@@ -35,10 +35,17 @@ struct RunClock {
 /// lubdyn/integrate/, owns its stages). A step asks the scheme for a trial state with its own
 /// solution and commits it when the step succeeds; a failed step leaves the state as it was.
 /// The state is always consistent: positions, contact states, spring forces and the
-/// velocities solved for them belong to the same instant. The velocity relative to the
-/// imposed flow is split by what drives it, V = V_H + V_C, with V_H = R_FU⁻¹ (R_FE : E∞) and
-/// V_C = R_FU⁻¹ F_C (MODEL.md section 7); a step needs V only, and the split is solved for when
-/// asked (`velocity_hydro`, `velocity_contact`: the stress asks, on the steps it is written).
+/// velocities solved for them belong to the same instant. What the simulation reports of a
+/// state (`velocity`, its split, the spring and pair forces, `contact_force` and `rate`, and so
+/// every stress, snapshot and frame computed from them) is the state's own: the model of
+/// MODEL.md evaluated at it, with the springs' forces of the state (`model_solution`). A scheme
+/// with linearly implicit springs moves with velocities solved for its next step
+/// (`solution`), which are not the state's; for it the state's are solved when first asked
+/// after a step, at the cost of one more solve; for the other schemes they are the same. The
+/// velocity relative to the imposed flow is split by what drives it, V = V_H + V_C, with V_H =
+/// R_FU⁻¹ (R_FE : E∞) and V_C = R_FU⁻¹ F_C (MODEL.md section 7); a step needs V only, and the
+/// split is solved for when asked (`velocity_hydro`, `velocity_contact`: the stress asks, on the
+/// steps it is written).
 /// Observers (any callables taking the simulation) run after each step; the simulation itself
 /// does no I/O.
 ///
@@ -90,13 +97,29 @@ public:
         split();
         return v_contact_;
     }
-    /// \brief V = U − U∞ = V_H + V_C.
-    const Eigen::VectorXd& velocity() const { return solution_.v; }
-    /// \brief Spring forces and torques F_C on each particle that the velocities balance,
-    /// R_FU V_C = F_C (dofs per particle, units F₀): with implicit springs, at the end of the step.
-    const Eigen::VectorXd& contact_force() const { return solution_.f_contact; }
-    /// \brief The state's solution: V, F_C and the implicit step τ they belong to.
+    /// \brief V = U − U∞ = V_H + V_C of the state (`model_solution`).
+    const Eigen::VectorXd& velocity() const { return model_solution().v; }
+    /// \brief Spring forces and torques F_C on each particle in the state, which its
+    /// velocities balance, R_FU V_C = F_C (dofs per particle, units 6πη₀a²γ̇).
+    const Eigen::VectorXd& contact_force() const { return model_solution().f_contact; }
+    /// \brief The scheme's solution: the velocities it moves with, the forces they balance and
+    /// the implicit step τ they belong to (with linearly implicit springs, F_C at the end of
+    /// that step, F_C(x) − τ K_C U; otherwise the state's own).
     const ShearSolution& solution() const { return solution_; }
+    /// \brief The state's own solution: the model of MODEL.md at this state, R_FU V = R_FE : E∞
+    /// + F_C(x) with the springs' forces in the state (explicit), and its rate. It is the
+    /// scheme's solution for schemes with explicit springs; with linearly implicit springs it is
+    /// solved at the first call after a step (V_H with it, in one solve), and changes nothing
+    /// that the steps use.
+    /// \throws NumericalError as a step's solve.
+    const ShearSolution& model_solution() const {
+        if constexpr (!Scheme::implicit_springs) {
+            return solution_;
+        } else {
+            if (!model_) model_ = system_.solve(state_, 0.0, solution_.rate, true);
+            return *model_;
+        }
+    }
     /// \brief The step h the current velocities were solved for: τ/γ̇ of linearly implicit
     /// springs (in time); with explicit springs the last step (or, before one, the longest the
     /// control allows).
@@ -107,10 +130,12 @@ public:
 
     double strain() const { return state_.config.box.strain(); }
     /// \brief The shear rate of the current state: the imposed one, or under stress control the
-    /// one that carries the imposed stress (units F₀/(6πη₀a²); 1 without a force scale).
-    double rate() const { return solution_.rate; }
-    /// \brief Stress control: whether the rate is held (ShearFlow::held_rate), the forces alone
-    /// carrying the imposed stress or more; σ_xy is then above the imposed stress.
+    /// one that carries the imposed stress in the state (`model_solution`; units F₀/(6πη₀a²), 1
+    /// without a force scale). The next step moves at `solution().rate`.
+    double rate() const { return model_solution().rate; }
+    /// \brief Stress control: whether the rate the next step moves at is held
+    /// (ShearFlow::held_rate), the forces alone carrying the imposed stress or more; σ_xy is
+    /// then above the imposed stress.
     bool rate_held() const { return solution_.rate_held; }
     /// \brief The controlled quantity.
     const ShearFlow& flow() const { return system_.flow(); }
@@ -142,15 +167,14 @@ public:
     /// \brief The contact's force on i for a state (spring only; the dashpot is the lubrication).
     ContactForce contact_force(const PairGeometry& g, const ContactState& s) const { return contact_law().force(g, s); }
 
-    /// \brief The spring force on i of a touching pair that the current velocities balance:
-    /// the law's force in the pair's state, and with linearly implicit springs its change over
-    /// the step, −h K_C U (the force at the end of the step, to first order).
+    /// \brief The spring force on i of a touching pair in the state, which its velocities
+    /// balance: the law's force in the pair's state (units 6πη₀a²γ̇ at the state's rate).
     ContactForce spring_force(const Pair& p, const PairGeometry& g) const {
-        return system_.spring_force(state_, solution_, p, g);
+        return system_.spring_force(state_, model_solution(), p, g);
     }
 
     /// \brief The pair force beside the contacts on i of a pair (units 6πη₀a²γ̇ at the state's rate).
-    Vec3 pair_force(const PairGeometry& g) const { return system_.pair_force(solution_, g); }
+    Vec3 pair_force(const PairGeometry& g) const { return system_.pair_force(model_solution(), g); }
 
     /// \brief Number of touching pairs.
     std::size_t contact_count() const {
@@ -244,7 +268,7 @@ public:
         time_ += trial->dt / solution_.rate;  // the step's strain at the rate it started with
         state_ = std::move(trial->state);
         solution_ = std::move(trial->solution);
-        split_ = false;
+        forget_measurements();
         last_dt_ = trial->dt;
         ++steps_;
         return trial->dt;
@@ -273,8 +297,9 @@ private:
     // V_H and V_C of the committed state, solved for at the first call after a step.
     void split() const {
         if (split_) return;
-        v_hydro_ = system_.velocity_hydro(state_, solution_);
-        v_contact_ = solution_.v - v_hydro_;
+        const ShearSolution& m = model_solution();
+        v_hydro_ = m.v_hydro.size() > 0 ? m.v_hydro : system_.velocity_hydro(state_, m);
+        v_contact_ = m.v - v_hydro_;
         split_ = true;
     }
 
@@ -282,16 +307,23 @@ private:
     // planned at rate planned_rate.
     void solve(double tau, double planned_rate) {
         solution_ = system_.solve(state_, tau, planned_rate);
-        split_ = false;
+        forget_measurements();
     }
 
-    System system_;
+    // The state's solution and its split belong to the state before a step or a new solve.
+    void forget_measurements() {
+        split_ = false;
+        model_.reset();
+    }
+
+    mutable System system_;  // a measurement solves the state's velocities (`model_solution`)
     Scheme scheme_;
     Control control_;
     typename System::State state_;
     ShearSolution solution_;
     mutable Eigen::VectorXd v_hydro_, v_contact_;
-    mutable bool split_ = false;  // whether v_hydro_ and v_contact_ belong to the solution
+    mutable bool split_ = false;  // whether v_hydro_ and v_contact_ belong to the state
+    mutable std::optional<ShearSolution> model_;  // the state's own solution, with implicit springs
     double time_ = 0.0;
     double last_dt_ = 0.0;
     std::size_t steps_ = 0;
