@@ -2,8 +2,7 @@
 // the assembly of R_FU with the block-Jacobi preconditioner, and one cold conjugate-gradient
 // solve of the strain-driven velocities, with each phase's seconds and the process's peak
 // memory (run one N per process for the peak to be its own:
-// --benchmark_filter='BM_LargeSystem/100000'). Above 10⁴ particles the start is N/8
-// generated and tiled 2 × 2 × 2 (bench::large_start; generate_s is then that time).
+// --benchmark_filter='BM_LargeSystem/100000'); the start is generated (bench::large_start).
 #include <lubdyn/init/random_bidisperse.hpp>
 #include <lubdyn/solver/cholmod_solver.hpp>
 #include <lubdyn/solver/conjugate_gradient.hpp>

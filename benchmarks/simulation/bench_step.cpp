@@ -200,7 +200,7 @@ LUBDYN_SCENE(Frictionless, SqueezeOnly, Direct);
 // 1000 … 16 000 at φ = 0.56, μ = 0 and 1, one thread and (N ≥ 4000) two; a fixed count of
 // steps after the warm-up, since a step at 16 000 takes seconds, and enough of them that the
 // reused factor is refactorized several times within (the `refactorizations` counter).
-// Conjugate gradients (no factor) go on to 64 000 (above 10 000 from a tiled start, bench::large_start).
+// Conjugate gradients (no factor) go on to 64 000.
 BENCHMARK_TEMPLATE(BM_Growth, Frictionless, Reuse)->ArgsProduct({{1000, 2000, 4000, 8000, 16000}, {56}, {1, 2}})
     ->Unit(benchmark::kMillisecond)->Iterations(80);
 BENCHMARK_TEMPLATE(BM_Growth, Coulomb, Reuse)->ArgsProduct({{1000, 2000, 4000, 8000, 16000}, {56}, {1, 2}})

@@ -14,22 +14,10 @@ struct Scene {
     PairList<D> pairs;
 };
 
-/// A 3D start of N particles at φ, generated (seed 1) up to 10 000 particles; above, N/8 are
-/// generated and repeated 2 × 2 × 2, because the generator's FIRE relaxation slows down faster
-/// than N grows (9.5 s at 10⁴, minutes at 1.6×10⁴; docs/benchmarks.md).
+/// A 3D start of N particles at φ, generated with seed 1 (its cost grows linearly with N:
+/// BM_GenerateLarge, docs/benchmarks.md).
 inline Configuration<3> large_start(std::size_t n, double phi) {
-    if (n <= 10000) return init::random_bidisperse<3>({.n = n, .phi = phi, .seed = 1});
-    const auto c = init::random_bidisperse<3>({.n = n / 8, .phi = phi, .seed = 1});
-    const Vec3 l = c.box.lengths();
-    Configuration<3> t{LeesEdwardsBox<3>(2.0 * l), {}};
-    for (int k = 0; k < 8; ++k) {
-        const Vec3 shift((k & 1) * l.x(), (k >> 1 & 1) * l.y(), (k >> 2 & 1) * l.z());
-        for (std::size_t p = 0; p < c.particles.size(); ++p) {
-            t.particles.position.push_back(c.particles.position[p] + shift);
-            t.particles.radius.push_back(c.particles.radius[p]);
-        }
-    }
-    return t;
+    return init::random_bidisperse<3>({.n = n, .phi = phi, .seed = 1});
 }
 
 template <int D>

@@ -2,6 +2,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <array>
+#include <cmath>
+
 using namespace lubdyn;
 using Catch::Matchers::Contains;
 
@@ -46,6 +49,25 @@ TEST_CASE("generator: 2D monolayer at area fraction 0.80", "[init]") {
     for (const Vec3& r : c.particles.position) CHECK(r.z() == 0.0);
     const auto n_small = std::count(c.particles.radius.begin(), c.particles.radius.end(), 1.0);
     CHECK(n_small == std::llround(400 / (1 + 1 / (1.4 * 1.4))));  // equal total area
+}
+
+TEST_CASE("generator: compressed in stages, it leaves no overlap above max_overlap, in a sheared box too, and fills "
+          "the box evenly", "[init]") {
+    for (double strain : {0.0, 0.37}) {
+        const init::BidisperseParams p{.n = 3000, .phi = 0.56, .seed = 5, .max_overlap = 5e-5, .strain = strain};
+        const auto c = init::random_bidisperse<3>(p);
+        CHECK(c.packing_fraction() == Approx(0.56).epsilon(1e-12));
+        CHECK(c.box.strain() == strain);
+        CHECK(largest_overlap(c) <= p.max_overlap);  // through the sheared images too
+        // Each octant of the box holds an eighth of the particles, within five standard deviations.
+        std::array<int, 8> count{};
+        for (const Vec3& r : c.particles.position) {
+            int k = 0;
+            for (int d = 0; d < 3; ++d) k = 2 * k + (r[d] >= 0.5 * c.box.lengths()[d]);
+            ++count[k];
+        }
+        for (int k : count) CHECK(std::abs(k - 375.0) < 5.0 * std::sqrt(375.0));
+    }
 }
 
 TEST_CASE("generator: reproducible by seed and different across seeds", "[init]") {

@@ -98,7 +98,9 @@ double relax_overlaps(Configuration<D>& config, double tolerance, std::size_t ma
 
 /// \brief Random bidisperse spheres (3D) or a monolayer of spheres (2D, centres in the x–y
 /// plane) in a cubic (square) box at packing fraction `phi`, overlaps relaxed below
-/// `max_overlap`. Small particles have radius 1 and come first, then the large ones.
+/// `max_overlap`: random positions at a dilute fraction, compressed to `phi` in stages with the
+/// overlaps relaxed after each, at a cost linear in n. Small particles have radius 1 and come
+/// first, then the large ones.
 /// \throws InvalidParameter naming the parameter that is out of range.
 template <int D>
 Configuration<D> random_bidisperse(const BidisperseParams& p) {
@@ -130,16 +132,35 @@ Configuration<D> random_bidisperse(const BidisperseParams& p) {
             << " (this n gives " << side << ")";
     require_parameter(side > 2.0 * (2.0 * a_max + 0.3), "n", p.n, n_range.str());
 
-    const Vec3 lengths(side, side, D == 3 ? side : 0.0);
+    // Random positions at a dilute packing fraction, then compressed affinely to phi in steps
+    // of 5 % in volume, the overlaps relaxed after each (to 5 % of a radius, and to
+    // max_overlap at the end): every relaxation starts from small overlaps that it removes
+    // locally, so its iterations do not grow with n as those of one relaxation from random
+    // positions at phi do.
+    constexpr double stage_overlap = 0.05, compression = 0.95;
+    double phi_now = std::min(p.phi, 0.35 * max_packing_fraction<D>());
+    auto box_at = [&](double fraction) {
+        const double l = side * std::pow(p.phi / fraction, 1.0 / D);
+        return LeesEdwardsBox<D>(Vec3(l, l, D == 3 ? l : 0.0), p.strain);
+    };
     std::mt19937_64 rng(p.seed);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     particles.position.resize(p.n);
+    const Vec3 start = box_at(phi_now).lengths();
     for (auto& r : particles.position) {
-        r = Vec3(unit(rng) * side, unit(rng) * side, D == 3 ? unit(rng) * side : 0.0);
+        r = Vec3(unit(rng) * start.x(), unit(rng) * start.y(), D == 3 ? unit(rng) * start.z() : 0.0);
     }
-    Configuration<D> config{LeesEdwardsBox<D>(lengths, p.strain), std::move(particles)};
-    relax_overlaps(config, p.max_overlap);
-    return config;
+    Configuration<D> config{box_at(phi_now), std::move(particles)};
+    for (;;) {
+        const bool last = phi_now >= p.phi;
+        relax_overlaps(config, last ? p.max_overlap : stage_overlap);
+        if (last) return config;
+        const double next = std::min(p.phi, phi_now / compression);
+        const double shrink = std::pow(phi_now / next, 1.0 / D);
+        for (auto& r : config.particles.position) r *= shrink;
+        config.box = box_at(next);
+        phi_now = next;
+    }
 }
 
 }  // namespace lubdyn::init
