@@ -452,7 +452,7 @@ int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law, 
         std::snprintf(why, sizeof why,
                       "shear-jammed at strain %.6g: the forces alone carried the imposed stress for %zu steps in a row "
                       "(the rate held at %.3g F0/(6 pi eta0 a^2))",
-                      sim.strain(), held_in_a_row, sim.rate());
+                      sim.strain(), held_in_a_row, sim.solution().rate);
         status = why;
         code = 4;
         std::fprintf(stderr, "\nlubdyn-shear: %s\n", status.c_str());

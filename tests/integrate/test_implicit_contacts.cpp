@@ -185,6 +185,8 @@ TEST_CASE("implicit contacts: the scheme's velocities solve the implicit system,
         CHECK((generalized(g, *fp) - implicit).norm() < 1e-10 * implicit.norm());
     });
     CHECK(relative(sol.f_contact, f) < 1e-12);
+    // (R_FU + h K_C) V = R_FE:E∞ + F_C(x) − h K_C U∞, i.e. R_FU V = R_FE:E∞ + F_C(x) − h K_C U.
+    CHECK(relative(vs.resistance().multiply(sol.v), vs.strain_force() + f) < 1e-9);
     // What the simulation reports is the state's: the springs' forces in the state, the model's
     // velocities R_FU V = R_FE:E∞ + F_C(x), split into V_H from R_FU alone and V_C from F_C.
     CHECK(relative(sim.contact_force(), f_state) < 1e-12);
@@ -213,6 +215,8 @@ TEST_CASE("implicit contacts: a 2D monolayer solves the restricted implicit syst
     REQUIRE(sim.contact_count() > 10);
     const auto& vs = sim.velocity_solver();
     auto relative = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).norm() / b.norm(); };
+    // The scheme's V balances the springs at the end of its step; the state's split its own.
+    CHECK(relative(vs.resistance().multiply(sim.solution().v), vs.strain_force() + sim.solution().f_contact) < 1e-9);
     CHECK(relative(vs.resistance().multiply(sim.velocity_hydro()), vs.strain_force()) < 1e-9);
     CHECK(relative(vs.resistance().multiply(sim.velocity_contact()), sim.contact_force()) < 1e-9);
     // The implicit matrix is R_FU plus the springs' stiffness in (U_x, U_y, Ω_z) only.

@@ -1,5 +1,7 @@
 #include <lubdyn/init/random_bidisperse.hpp>
 #include <lubdyn/simulation/simulation.hpp>
+#include <lubdyn/solver/reused_factorization.hpp>
+#include <lubdyn/stress/stress.hpp>
 
 #include <catch2/catch.hpp>
 
@@ -113,9 +115,35 @@ TEMPLATE_TEST_CASE("integrators: a simulation rebuilt from what a checkpoint sto
     b.restore_clock(a.clock());
     b.restore_contact_states(a.contact_history());
     CHECK(b.velocity() == a.velocity());
+    CHECK(b.solution().v == a.solution().v);
     test::check_steps_alike(a, b, 150);
     CHECK(a.steps() == b.steps());
     CHECK(a.contact_count() > 5);
+}
+
+TEST_CASE("integrators: with implicit springs, measuring the state after every step changes nothing of the trajectory",
+          "[integrate]") {
+    // The state's velocities and stress, solved afresh after each step, against a run that never
+    // asks for them; with the reused factor, whose solves keep warm starts (refactorized only on
+    // iterations here, not on the clock, so that both runs take the same decisions).
+    using TestType = LinearlyImplicitEuler;
+    const Coulomb law{.kn = 1e5, .kt = 5e4, .mu = 1.0};
+    const auto c = init::random_bidisperse<3>({.n = 60, .phi = 0.56, .seed = 33});
+    auto make = [&] {
+        return Simulation(c, Lubrication<SqueezeTangential>{}, law, TestType{}, MaxDisplacement{.d_max = 2e-3},
+                          ReusedFactorization<CholmodSolver>({.tolerance = 1e-6, .refactor_ratio = 1e9}));
+    };
+    auto measured = make(), plain = make();
+    double sink = 0.0;
+    for (int k = 0; k < 60; ++k) {
+        measured.step();
+        plain.step();
+        sink += stress_of(measured).total()(0, 1) + measured.velocity().norm();
+    }
+    CHECK(std::isfinite(sink));
+    CHECK(measured.configuration().particles.position == plain.configuration().particles.position);
+    CHECK(measured.solution().v == plain.solution().v);
+    CHECK(measured.steps() == plain.steps());
 }
 
 TEST_CASE("integrators: a restored clock is checked", "[integrate]") {

@@ -60,8 +60,8 @@ struct ShearSolution {
     double rate = 1.0;      ///< γ̇ (units F₀/(6πη₀a²); 1 without a force scale)
     bool rate_held = false; ///< stress control: the rate is ShearFlow's held rate (σ_xy above the imposed stress)
     std::uint64_t assembly = 0;  ///< which assembly of the system's R_FU it was solved with
-    /// V_H = R_FU⁻¹ (R_FE : E∞) where the solve gave it with V (explicit springs, under stress
-    /// control or for a measurement); empty otherwise (`ShearSystem::velocity_hydro` solves it).
+    /// V_H = R_FU⁻¹ (R_FE : E∞) where a measurement solved it with V (`ShearSystem::solve`);
+    /// empty otherwise (`ShearSystem::velocity_hydro` solves it).
     Eigen::VectorXd v_hydro;
 };
 
@@ -227,9 +227,10 @@ public:
         } else {
             solver_.update(s.config.box, positions(s), radii(s), pairs_.pairs(), visit);
         }
-        // Rate control's measurement: V_H as a second column.
-        const bool hydro_column = measurement && !split && !(sol.tau_time > 0.0);
-        Eigen::MatrixXd x(forces.size(), split || hydro_column ? 2 : 1);
+        // A measurement solves V_H as a column of its own, after the others.
+        const bool hydro_column = measurement && !(sol.tau_time > 0.0);
+        const Eigen::Index hydro = split ? 2 : 1;
+        Eigen::MatrixXd x(forces.size(), (split ? 2 : 1) + (hydro_column ? 1 : 0));
         {
             Eigen::VectorXd driven = split ? Eigen::VectorXd(u0 * forces) : Eigen::VectorXd(forces / flow_.imposed_rate());
             for (std::size_t c = 0; c < springs.tauK.size(); ++c) {
@@ -238,9 +239,11 @@ public:
             }
             x.col(0) = solver_.strain_force() + driven;
             if (split) x.col(1) = forces;
-            if (hydro_column) x.col(1) = solver_.strain_force();
+            if (hydro_column) x.col(hydro) = solver_.strain_force();
         }
-        const std::array<double, 2> relaxation{1.0, split ? forces_relaxation(x, u0) : 1.0};
+        // A measurement's rate may differ from the steps' record of it: its forces' column is
+        // solved to the tolerance.
+        const std::array<double, 3> relaxation{1.0, split && !measurement ? forces_relaxation(x, u0) : 1.0, 1.0};
         if (sol.tau_time > 0.0) {
             solver_.solve_augmented(x, relaxation);
         } else {
@@ -253,8 +256,7 @@ public:
         sol.rate = flow_.rate(stress.s_H, stress.s_C);
         sol.rate_held = flow_.held(sol.rate, stress.s_H);
         sol.v = split ? Eigen::VectorXd(x.col(0) + x.col(1) / sol.rate) : Eigen::VectorXd(x.col(0));
-        if (hydro_column) sol.v_hydro = x.col(1);
-        if (split && !(sol.tau_time > 0.0)) sol.v_hydro = x.col(0);  // the flow's motion, R_FU⁻¹ (R_FE : E∞)
+        if (hydro_column) sol.v_hydro = x.col(hydro);
         if (split && !measurement) remember_inverse_rate(1.0 / sol.rate);
         sol.tau = sol.tau_time * sol.rate;
         sol.f_contact = forces / sol.rate;

@@ -116,8 +116,11 @@ public:
         if constexpr (!Scheme::implicit_springs) {
             return solution_;
         } else {
-            if (!model_) model_ = system_.solve(state_, 0.0, solution_.rate, true);
-            return *model_;
+            if (!model_valid_) {
+                model_ = system_.solve(state_, 0.0, solution_.rate, true);
+                model_valid_ = true;
+            }
+            return model_;
         }
     }
     /// \brief The step h the current velocities were solved for: τ/γ̇ of linearly implicit
@@ -313,7 +316,7 @@ private:
     // The state's solution and its split belong to the state before a step or a new solve.
     void forget_measurements() {
         split_ = false;
-        model_.reset();
+        model_valid_ = false;
     }
 
     mutable System system_;  // a measurement solves the state's velocities (`model_solution`)
@@ -323,7 +326,8 @@ private:
     ShearSolution solution_;
     mutable Eigen::VectorXd v_hydro_, v_contact_;
     mutable bool split_ = false;  // whether v_hydro_ and v_contact_ belong to the state
-    mutable std::optional<ShearSolution> model_;  // the state's own solution, with implicit springs
+    mutable ShearSolution model_;  // the state's own solution, with implicit springs
+    mutable bool model_valid_ = false;  // whether model_ belongs to the state
     double time_ = 0.0;
     double last_dt_ = 0.0;
     std::size_t steps_ = 0;
