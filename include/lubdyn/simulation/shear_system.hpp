@@ -180,11 +180,20 @@ public:
     /// stress control the velocities stay linear in the rate (MODEL.md section 9). Under rate
     /// control pass the rate, or 1 with the step in time (a restart). Where the forces alone
     /// carry an imposed stress the rate is ShearFlow's held rate (`rate_held`).
-    /// A `measurement` (explicit springs only) also solves V_H with V, in the same solve, and
-    /// leaves no trace on the solves of the steps (stress control's record of the rate).
     /// \throws NumericalError if R_FU (+ τ K_C) is not positive definite, V is not finite, or
     /// the stress split has no positive s_H.
-    Solution solve(const State& s, double tau, double planned_rate, bool measurement = false) {
+    Solution solve(const State& s, double tau, double planned_rate) { return solve(s, tau, planned_rate, nullptr); }
+
+    /// \brief The state's own solution (explicit springs) for `s`, whose scheme's solution is
+    /// `scheme`: V_H is solved with V, as a column of the same solve; R_FU is not assembled
+    /// again where `scheme`'s solve left it for `s`; and nothing the steps use changes (stress
+    /// control's record of the rate, the solver of R_FU + τ K_C).
+    /// \throws NumericalError as `solve`.
+    Solution measure(const State& s, const Solution& scheme) { return solve(s, 0.0, scheme.rate, &scheme); }
+
+    // `measured`: the scheme's solution of `s` when this is a measurement (`measure`).
+    Solution solve(const State& s, double tau, double planned_rate, const Solution* measured) {
+        const bool measurement = measured != nullptr;
         Solution sol;
         sol.tau_time = tau / planned_rate;
         const std::size_t n = s.config.particles.size();
@@ -216,14 +225,19 @@ public:
         // solver solves it only as far as that needs (`forces_relaxation`). The assembly's pass
         // sums the pairs' stresslets at rest for the split.
         const double u0 = split ? 1.0 / planned_rate : 0.0;
+        // R_FU and the stresslets at rest are the state's already where the scheme's solve of a
+        // measured state left them.
+        const bool assembled = measurement && !(sol.tau_time > 0.0) && measured->assembly == assemblies_;
         // The visit runs on the assembly's threads: each pair writes its own stresslet, summed
         // after the pass in the pairs' order.
-        if (split) pair_stresslets_.assign(pairs_.pairs().size(), 0.0);
+        if (split && !assembled) pair_stresslets_.assign(pairs_.pairs().size(), 0.0);
         auto visit = [&](std::size_t k, const PairGeometry& g, const PairLubrication<M>& op) {
             if (split) pair_stresslets_[k] = strain_stresslet_xy(g, op);
         };
         if (sol.tau_time > 0.0) {
             assemble_implicit(s, springs, visit);
+        } else if (assembled) {
+            solver_.factorize(s.config.box, positions(s), radii(s), pairs_.pairs());
         } else {
             solver_.update(s.config.box, positions(s), radii(s), pairs_.pairs(), visit);
         }

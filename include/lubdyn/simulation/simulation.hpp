@@ -117,7 +117,7 @@ public:
             return solution_;
         } else {
             if (!model_valid_) {
-                model_ = system_.solve(state_, 0.0, solution_.rate, true);
+                model_ = system_.measure(state_, solution_);
                 model_valid_ = true;
             }
             return model_;
