@@ -111,24 +111,3 @@ void Progress::finish(double strain, std::size_t steps) {
 }
 
 }  // namespace shear
-
-#include "run.hpp"
-
-#include <csignal>
-
-namespace shear {
-
-namespace {
-std::atomic<int> stop_signal_number{0};
-}  // namespace
-
-int stop_signal() { return stop_signal_number.load(); }
-bool stop_requested() { return stop_signal() != 0; }
-
-void install_signal_handlers() {
-    auto handler = [](int signal) { stop_signal_number = signal; };
-    std::signal(SIGINT, handler);
-    std::signal(SIGTERM, handler);
-}
-
-}  // namespace shear

@@ -2,6 +2,7 @@
 // run_*.cpp files), with the contact law and integrator chosen from the parameters.
 #pragma once
 
+#include "driver.hpp"
 #include "output.hpp"
 #include "shear.hpp"
 
@@ -16,19 +17,15 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 
 namespace shear {
-
-/// SIGINT/SIGTERM set these: the run stops after the current step, writes its files and exits
-/// with 128 + the signal's number (130, 143).
-int stop_signal();
-bool stop_requested();
-void install_signal_handlers();
 
 // The parameters that decide the dynamics, as a checkpoint stores them; the physics ones must
 // match when a run resumes (unless --force), the numerical ones may change.
@@ -159,14 +156,6 @@ std::vector<double> state_values(const Sim& sim) {
         v.insert(v.end(), o.begin(), o.end());
     }
     return v;
-}
-
-inline void write_row(std::ofstream& csv, double strain, double time, const std::vector<double>& values) {
-    csv << json_number(strain) << ',' << json_number(time);
-    for (double v : values) csv << ',' << json_number(v);
-    csv << '\n';
-    csv.flush();
-    if (!csv) throw std::runtime_error("rheology.csv: write failed (" + std::string(std::strerror(errno)) + ")");
 }
 
 // The output folder exists and takes files, checked before the run starts.
@@ -314,200 +303,298 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     return j.str();
 }
 
+// lubdyn-shear's run of one simulation type: the output rows on the grid k × every, the
+// samples of the steady averages between them, the checkpoints, snapshots and frames.
 template <class Sim>
-int drive(Sim& sim, const Params& p, double kt, const std::string& contact_law, const lubdyn::io::CheckpointRecord& resumed) {
-    const auto wall_start = std::chrono::steady_clock::now();
-    const lubdyn::PhaseTimes phases_before = sim.times();
-    const double start = sim.strain(), target = start + p.strain;
-    double steady_from = start + (p.steady_from >= 0.0 ? p.steady_from : 0.5 * p.strain);
-    const double tolerance = 1e-12 * std::max(1.0, std::abs(target));
-    const std::size_t n = sim.configuration().particles.size();
-    const double phi = sim.configuration().packing_fraction();
-    const std::size_t steps_before = sim.steps();
-    const auto parameters = run_parameters(p, kt, contact_law);
-    const auto out = [&](const char* name) { return p.out / name; };
-    require_writable(p.out);
+class Driver final : public Run {
+public:
+    template <class... SimArguments>
+    Driver(const Params& p, double kt, std::string contact_law, lubdyn::io::CheckpointRecord resumed, SimArguments&&... args)
+        : p_(p), kt_(kt), contact_law_(std::move(contact_law)), sim_(std::forward<SimArguments>(args)...),
+          parameters_(run_parameters(p, kt_, contact_law_)), avg_(1, 0.0, 1.0), progress_(0.0, true) {  // both set in start()
+        if (const auto& c = resumed.clock) sim_.restore_clock({c->time, c->steps, c->last_dt, c->solved_dt});
+        restore_contacts(sim_, resumed.contacts);
+        start(resumed);
+    }
 
-    std::string header = "strain,time";
-    for (const auto& c : column_names()) header += ',' + c;
-    // The file starts as its header and, for --append, the rows before this start; it is
-    // replaced whole, so that an interrupted rewrite loses nothing.
-    std::size_t rows_kept = 0;
-    const std::string kept = p.append ? rows_before(out("rheology.csv"), header, start - tolerance, rows_kept) : "";
-    lubdyn::io::write_file(out("rheology.csv"), header + '\n' + kept);
-    std::ofstream csv(out("rheology.csv"), std::ios::app);
-    if (!csv) throw std::runtime_error(out("rheology.csv").string() + ": cannot open for writing");
-    std::vector<double> now = state_values(sim);
-    // Rows lie on the grid k × every; a run continued from a checkpoint off it (one stopped by a
-    // signal) adds no row for its start.
-    const bool start_row = !p.append || std::abs(start / p.every - std::round(start / p.every)) * p.every <= tolerance;
-    if (start_row) write_row(csv, sim.strain(), sim.time(), now);
-    const std::size_t overlap_column = 3, eta_r_column = 8;  // after the state_values columns before it
-    // The model assumes small overlaps; say so once when one passes 10 % of a radius.
-    bool overlap_warned = false;
-    auto check_overlap = [&] {
-        if (overlap_warned || !(now[overlap_column] > 0.1)) return;
-        overlap_warned = true;
-        std::fprintf(stderr, "%slubdyn-shear: warning: overlap %.3g a, beyond 10 %% of a radius, at strain %.6g (stiffer "
-                     "contacts, a larger --kn, keep overlaps small)\n", p.quiet ? "" : "\n", now[overlap_column], sim.strain());
-    };
-    check_overlap();
+    bool done() const override { return !(target_ - sim_.strain() > tolerance_); }
 
-    // With --append the averages go on from the checkpoint's when its window is this run's: it
-    // starts where this one does, or both start at or before the resumed strain.
-    const auto* stored = p.append ? resumed.find_series("averages") : nullptr;
-    const auto* stored_angular = p.append ? resumed.find_series("angular") : nullptr;
-    bool continued = false;
-    if (stored && stored_angular && stored->values.size() >= 2 && stored->values[1] == p.every) {
-        const double from = stored->values[0];
-        continued = std::abs(from - steady_from) <= tolerance || (from <= start + tolerance && steady_from <= start + tolerance);
-        if (continued) steady_from = from;
-        else {
-            std::fprintf(stderr, "lubdyn-shear: note: the checkpoint's averages (window from strain %g) are not continued: "
-                         "this run's window starts at %g\n", from, steady_from);
+    bool step() override {
+        if (finished_) throw std::logic_error("the run is finished");
+        if (done()) throw std::logic_error("the run is at its target strain " + json_number(target_));
+        const double stop = std::min(next_output_ * p_.every, target_);
+        sim_.step(stop - sim_.strain());
+        ++state_id_;
+        held_in_a_row_ = sim_.rate_held() ? held_in_a_row_ + 1 : 0;
+        held_steps_ += sim_.rate_held();
+        if (held_in_a_row_ >= p_.jammed_after) {
+            char why[200];
+            std::snprintf(why, sizeof why,
+                          "shear-jammed at strain %.6g: the forces alone carried the imposed stress for %zu steps in a row "
+                          "(the rate held at %.3g F0/(6 pi eta0 a^2))",
+                          sim_.strain(), held_in_a_row_, sim_.solution().rate);
+            throw ShearJammed(why);
         }
+        const bool at_output = stop - sim_.strain() <= tolerance_;
+        // The stress of the last sample stands for the strain up to this one; between samples no
+        // stress is computed (nor the split V_H, V_C it needs).
+        if (at_output || sim_.strain() - sampled_at_ >= sample_ - tolerance_) {
+            const bool was_in_window = sampled_at_ >= steady_from_ - tolerance_;
+            const double weight = sim_.strain() - sampled_at_;
+            avg_.add(sampled_at_, weight, std::span<const double>(now_).subspan(2));
+            if (was_in_window) angular_.add(pairs_now_, now_[eta_r_column], weight);
+            now_ = state_values(sim_);
+            sampled_at_ = sim_.strain();
+            check_overlap();
+            if (in_window() || (p_.pair_snapshots && at_output)) pairs_now_ = lubdyn::pair_normal_forces_of(sim_);
+        }
+        progress_.update(sim_.strain(), sim_.steps() - steps_before_);
+        if (!at_output) return false;
+        // The state from here on is what the checkpoint restores (fresh pair list, solve).
+        sim_.rebuild_neighbors();
+        ++state_id_;
+        now_ = state_values(sim_);
+        if (in_window() || p_.pair_snapshots) pairs_now_ = lubdyn::pair_normal_forces_of(sim_);
+        write_row();
+        snapshot_pairs();
+        dump_frame();
+        // A run killed outright loses at most one output interval.
+        write_checkpoint(out("checkpoint.lubdyn"));
+        next_output_ += 1.0;
+        return true;
     }
-    lubdyn::SteadyAverager avg(now.size() - 2, steady_from, p.every);
-    const double sample = sample_interval(p);
-    double sampled_at = sim.strain();  // the strain of `now`
-    lubdyn::AngularDistribution angular;
-    if (continued) {
-        avg.restore(stored->values);
-        angular.restore(stored_angular->values);
+
+    int finish(const std::string& status, int code) override {
+        if (finished_) throw std::logic_error("the run is finished");
+        finished_ = true;
+        progress_.finish(sim_.strain(), sim_.steps() - steps_before_);
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+        // The closing files, each on its own: one that fails does not keep the others from being written.
+        auto attempt = [&](const char* what, auto&& write) {
+            try {
+                write();
+            } catch (const std::exception& e) {
+                std::fprintf(stderr, "lubdyn-shear: %s not written: %s\n", what, e.what());
+                if (code == 0) code = 3;
+            }
+        };
+        // A run stopped between samples counts the last sample up to where it stopped.
+        if (sim_.strain() - sampled_at_ > tolerance_) {
+            const double weight = sim_.strain() - sampled_at_;
+            if (sampled_at_ >= steady_from_ - tolerance_) angular_.add(pairs_now_, now_[eta_r_column], weight);
+            avg_.add(sampled_at_, weight, std::span<const double>(now_).subspan(2));
+            sampled_at_ = sim_.strain();
+        }
+        if (code != 3) {  // after a write error the checkpoint of the last output stays as it is
+            attempt("checkpoint.lubdyn", [&] { write_checkpoint(out("checkpoint.lubdyn")); });
+        }
+        attempt("final.conf", [&] { write_config(out("final.conf")); });
+        attempt("angular.csv", [&] { write_angular(out("angular.csv"), angular_); });
+        if constexpr (Sim::dim == 2) {
+            attempt("network.svg", [&] {
+                lubdyn::io::write_file(out("network.svg"), lubdyn::io::force_network_svg(sim_.box(), sim_.positions(), sim_.radii(),
+                                                                                      lubdyn::pair_normal_forces_of(sim_)));
+            });
+        }
+        attempt("summary.json", [&] {
+            lubdyn::io::write_file(out("summary.json"),
+                                   summary_json(sim_, p_, kt_, contact_law_, status, wall, phases_before_, steady_from_, avg_,
+                                                n_, phi_, sim_.steps() - steps_before_, held_steps_));
+        });
+        std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, angular.csv, final.conf, "
+                    "checkpoint.lubdyn%s)\n",
+                    status.c_str(), sim_.steps() - steps_before_, wall, p_.out.string().c_str(), trajectory_ ? ", trajectory.gsd" : "");
+        std::fflush(stdout);
+        return code;
     }
-    auto in_window = [&] { return sim.strain() >= steady_from - tolerance; };
-    std::vector<lubdyn::PairNormalForce> pairs_now;
-    if (in_window() || p.pair_snapshots) pairs_now = lubdyn::pair_normal_forces_of(sim);
-    std::size_t snapshot = rows_kept;  // snapshot k belongs to row k
-    auto snapshot_pairs = [&] {
-        if (!p.pair_snapshots) return;
-        char name[32];
-        std::snprintf(name, sizeof name, "pairs_%06zu.csv", snapshot++);
-        write_pairs(p.out / name, pairs_now);
-    };
-    if (start_row) snapshot_pairs();
-    // The trajectory's frames lie on the output rows k × every that are multiples of --dump.
-    std::optional<lubdyn::io::GsdTrajectory> trajectory;
-    if (p.dump > 0.0) {
-        const auto file = out("trajectory.gsd");
-        trajectory = p.append && std::filesystem::exists(file) ? lubdyn::io::GsdTrajectory::resume(file, start)
-                                                               : lubdyn::io::GsdTrajectory(file);
+    bool finished() const override { return finished_; }
+
+    const Params& params() const override { return p_; }
+    double strain() const override { return sim_.strain(); }
+    double target_strain() const override { return target_; }
+    double time() const override { return sim_.time(); }
+    std::size_t steps() const override { return sim_.steps(); }
+    std::uint64_t state_id() const override { return state_id_; }
+    lubdyn::Vec3 box_lengths() const override { return sim_.box().lengths(); }
+    double box_offset() const override { return sim_.box().offset(); }
+    std::span<const lubdyn::Vec3> positions() const override { return sim_.positions(); }
+    std::span<const double> radii() const override { return sim_.radii(); }
+    int dofs() const override { return Sim::dofs; }
+    const Eigen::VectorXd& velocity() const override { return sim_.velocity(); }
+    std::vector<ContactView> contacts() const override {
+        std::vector<ContactView> out;
+        const auto& law = sim_.contact_law();
+        sim_.for_each_contact([&](const lubdyn::Pair& pair, const lubdyn::PairGeometry& g, const typename Sim::ContactState& s) {
+            const lubdyn::ContactForce f = sim_.spring_force(pair, g);
+            ContactView c{.i = pair.i, .j = pair.j, .gap = g.gap, .normal_force = f.normal, .tangential_force = f.tangential};
+            if constexpr (StretchState<typename Sim::ContactState>) c.stretch = s.xi;
+            if constexpr (requires { law.slides(g, s); }) c.sliding = law.slides(g, s);
+            out.push_back(c);
+        });
+        return out;
     }
-    auto dump_frame = [&] {
-        const double k = sim.strain() / p.dump;
-        if (trajectory && std::abs(k - std::round(k)) * p.dump <= tolerance) trajectory->write(sim);
-    };
-    if (start_row) dump_frame();
-    Progress progress(target, p.quiet);
-    std::string status = "completed";
-    int code = 0;
-    // Stress control: steps at the held rate, all and in a row (a run of them stops the run).
-    std::size_t held_steps = 0, held_in_a_row = 0;
-    struct ShearJammed {};
-    install_signal_handlers();
-    // Outputs on the grid k × every from strain 0, so that a resumed run writes its rows at the
-    // same strains as the run it continues.
-    double first_output = std::ceil((start + tolerance) / p.every);
-    if (first_output * p.every <= start + tolerance) first_output += 1.0;
-    try {
-        for (double k = first_output; target - sim.strain() > tolerance; k += 1.0) {
-            const double stop = std::min(k * p.every, target);
-            while (stop - sim.strain() > tolerance && !stop_requested()) {
-                sim.step(stop - sim.strain());
-                held_in_a_row = sim.rate_held() ? held_in_a_row + 1 : 0;
-                held_steps += sim.rate_held();
-                if (held_in_a_row >= p.jammed_after) throw ShearJammed{};
-                const bool at_output = stop - sim.strain() <= tolerance;
-                // The stress of the last sample stands for the strain up to this one; between
-                // samples no stress is computed (nor the split V_H, V_C it needs).
-                if (at_output || sim.strain() - sampled_at >= sample - tolerance) {
-                    const bool was_in_window = sampled_at >= steady_from - tolerance;
-                    const double weight = sim.strain() - sampled_at;
-                    avg.add(sampled_at, weight, std::span<const double>(now).subspan(2));
-                    if (was_in_window) angular.add(pairs_now, now[eta_r_column], weight);
-                    now = state_values(sim);
-                    sampled_at = sim.strain();
-                    check_overlap();
-                    if (in_window() || (p.pair_snapshots && at_output)) pairs_now = lubdyn::pair_normal_forces_of(sim);
+    void particle_stresses(std::span<double> hydro, std::span<double> contact) const override {
+        const lubdyn::ParticleStresses s = lubdyn::particle_stresses_of(sim_);
+        lubdyn::require_parameter(hydro.size() == 9 * s.hydro.size() && contact.size() == 9 * s.contact.size(), "particle stress arrays",
+                          hydro.size(), "9 entries per particle");
+        for (std::size_t q = 0; q < s.hydro.size(); ++q) {
+            for (int a = 0; a < 3; ++a) {
+                for (int b = 0; b < 3; ++b) {
+                    hydro[9 * q + 3 * a + b] = s.hydro[q](a, b);
+                    contact[9 * q + 3 * a + b] = s.contact[q](a, b);
                 }
-                progress.update(sim.strain(), sim.steps() - steps_before);
             }
-            if (stop_requested()) {
-                status = "interrupted at strain " + std::to_string(sim.strain());
-                code = 128 + stop_signal();
-                break;
+        }
+    }
+    std::vector<double> rheology() const override { return state_values(sim_); }
+    std::vector<lubdyn::MeanWithError> averages() const override {
+        std::vector<lubdyn::MeanWithError> r;
+        for (std::size_t q = 0; q + 2 < now_.size(); ++q) r.push_back(avg_.result(q));
+        return r;
+    }
+    double steady_from() const override { return steady_from_; }
+    const std::vector<std::vector<double>>& rows() const override { return rows_; }
+
+    void write_checkpoint(const std::filesystem::path& path) const override {
+        lubdyn::io::write_checkpoint(path, checkpoint_of(sim_, parameters_, avg_, angular_));
+    }
+    void write_config(const std::filesystem::path& path) const override {
+        lubdyn::io::write_config(path, lubdyn::io::to_record(sim_.configuration()));
+    }
+    void write_frame(lubdyn::io::GsdTrajectory& trajectory) const override { trajectory.write(sim_); }
+
+private:
+    static constexpr std::size_t overlap_column = 3, eta_r_column = 8;  // of state_values
+
+    std::filesystem::path out(const char* name) const { return p_.out / name; }
+    bool in_window() const { return sim_.strain() >= steady_from_ - tolerance_; }
+
+    // The output folder, the start's row and the averages, as the run begins.
+    void start(const lubdyn::io::CheckpointRecord& resumed) {
+        wall_start_ = std::chrono::steady_clock::now();
+        phases_before_ = sim_.times();
+        const double start = sim_.strain();
+        target_ = start + p_.strain;
+        steady_from_ = start + (p_.steady_from >= 0.0 ? p_.steady_from : 0.5 * p_.strain);
+        tolerance_ = 1e-12 * std::max(1.0, std::abs(target_));
+        n_ = sim_.configuration().particles.size();
+        phi_ = sim_.configuration().packing_fraction();
+        steps_before_ = sim_.steps();
+        require_writable(p_.out);
+
+        std::string header = "strain,time";
+        for (const auto& c : column_names()) header += ',' + c;
+        // The file starts as its header and, for --append, the rows before this start; it is
+        // replaced whole, so that an interrupted rewrite loses nothing.
+        std::size_t rows_kept = 0;
+        const std::string kept = p_.append ? rows_before(out("rheology.csv"), header, start - tolerance_, rows_kept) : "";
+        lubdyn::io::write_file(out("rheology.csv"), header + '\n' + kept);
+        csv_.open(out("rheology.csv"), std::ios::app);
+        if (!csv_) throw std::runtime_error(out("rheology.csv").string() + ": cannot open for writing");
+        now_ = state_values(sim_);
+        // Rows lie on the grid k × every; a run continued from a checkpoint off it (one stopped by
+        // a signal) adds no row for its start.
+        const bool start_row = !p_.append || std::abs(start / p_.every - std::round(start / p_.every)) * p_.every <= tolerance_;
+        if (start_row) write_row();
+        check_overlap();
+
+        // With --append the averages go on from the checkpoint's when its window is this run's: it
+        // starts where this one does, or both start at or before the resumed strain.
+        const auto* stored = p_.append ? resumed.find_series("averages") : nullptr;
+        const auto* stored_angular = p_.append ? resumed.find_series("angular") : nullptr;
+        bool continued = false;
+        if (stored && stored_angular && stored->values.size() >= 2 && stored->values[1] == p_.every) {
+            const double from = stored->values[0];
+            continued = std::abs(from - steady_from_) <= tolerance_ ||
+                        (from <= start + tolerance_ && steady_from_ <= start + tolerance_);
+            if (continued) steady_from_ = from;
+            else {
+                std::fprintf(stderr, "lubdyn-shear: note: the checkpoint's averages (window from strain %g) are not continued: "
+                             "this run's window starts at %g\n", from, steady_from_);
             }
-            // The state from here on is what the checkpoint restores (fresh pair list, solve).
-            sim.rebuild_neighbors();
-            now = state_values(sim);
-            if (in_window() || p.pair_snapshots) pairs_now = lubdyn::pair_normal_forces_of(sim);
-            write_row(csv, sim.strain(), sim.time(), now);
-            snapshot_pairs();
-            dump_frame();
-            // A run killed outright loses at most one output interval.
-            lubdyn::io::write_checkpoint(out("checkpoint.lubdyn"), checkpoint_of(sim, parameters, avg, angular));
         }
-    } catch (const ShearJammed&) {
-        char why[200];
-        std::snprintf(why, sizeof why,
-                      "shear-jammed at strain %.6g: the forces alone carried the imposed stress for %zu steps in a row "
-                      "(the rate held at %.3g F0/(6 pi eta0 a^2))",
-                      sim.strain(), held_in_a_row, sim.solution().rate);
-        status = why;
-        code = 4;
-        std::fprintf(stderr, "\nlubdyn-shear: %s\n", status.c_str());
-    } catch (const lubdyn::NumericalError& e) {
-        status = std::string("failed: ") + e.what();
-        code = 2;
-        std::fprintf(stderr, "\nlubdyn-shear: %s\n", e.what());
-    } catch (const std::exception& e) {  // an output that cannot be written
-        status = std::string("failed: ") + e.what();
-        code = 3;
-        std::fprintf(stderr, "\nlubdyn-shear: %s; the last checkpoint written is intact\n", e.what());
-    }
-    progress.finish(sim.strain(), sim.steps() - steps_before);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-    // The closing files, each on its own: one that fails does not keep the others from being written.
-    auto attempt = [&](const char* what, auto&& write) {
-        try {
-            write();
-        } catch (const std::exception& e) {
-            std::fprintf(stderr, "lubdyn-shear: %s not written: %s\n", what, e.what());
-            if (code == 0) code = 3;
+        avg_ = lubdyn::SteadyAverager(now_.size() - 2, steady_from_, p_.every);
+        sample_ = sample_interval(p_);
+        sampled_at_ = sim_.strain();
+        if (continued) {
+            avg_.restore(stored->values);
+            angular_.restore(stored_angular->values);
         }
-    };
-    // A run stopped between samples counts the last sample up to where it stopped.
-    if (sim.strain() - sampled_at > tolerance) {
-        const double weight = sim.strain() - sampled_at;
-        if (sampled_at >= steady_from - tolerance) angular.add(pairs_now, now[eta_r_column], weight);
-        avg.add(sampled_at, weight, std::span<const double>(now).subspan(2));
-        sampled_at = sim.strain();
+        if (in_window() || p_.pair_snapshots) pairs_now_ = lubdyn::pair_normal_forces_of(sim_);
+        snapshot_ = rows_kept;
+        if (start_row) snapshot_pairs();
+        // The trajectory's frames lie on the output rows k × every that are multiples of --dump.
+        if (p_.dump > 0.0) {
+            const auto file = out("trajectory.gsd");
+            trajectory_ = p_.append && std::filesystem::exists(file) ? lubdyn::io::GsdTrajectory::resume(file, start)
+                                                                     : lubdyn::io::GsdTrajectory(file);
+        }
+        if (start_row) dump_frame();
+        progress_ = Progress(target_, p_.quiet);
+        // Outputs on the grid k × every from strain 0, so that a resumed run writes its rows at
+        // the same strains as the run it continues.
+        next_output_ = std::ceil((start + tolerance_) / p_.every);
+        if (next_output_ * p_.every <= start + tolerance_) next_output_ += 1.0;
     }
-    if (code != 3) {  // after a write error the checkpoint of the last output stays as it is
-        attempt("checkpoint.lubdyn", [&] {
-            lubdyn::io::write_checkpoint(out("checkpoint.lubdyn"), checkpoint_of(sim, parameters, avg, angular));
-        });
+
+    void write_row() {
+        csv_ << json_number(sim_.strain()) << ',' << json_number(sim_.time());
+        for (double v : now_) csv_ << ',' << json_number(v);
+        csv_ << '\n';
+        csv_.flush();
+        if (!csv_) throw std::runtime_error("rheology.csv: write failed (" + std::string(std::strerror(errno)) + ")");
+        rows_.push_back({sim_.strain(), sim_.time()});
+        rows_.back().insert(rows_.back().end(), now_.begin(), now_.end());
     }
-    attempt("final.conf", [&] { lubdyn::io::write_config(out("final.conf"), lubdyn::io::to_record(sim.configuration())); });
-    attempt("angular.csv", [&] { write_angular(out("angular.csv"), angular); });
-    if constexpr (Sim::dim == 2) {
-        attempt("network.svg", [&] {
-            lubdyn::io::write_file(out("network.svg"), lubdyn::io::force_network_svg(sim.box(), sim.positions(), sim.radii(),
-                                                                                lubdyn::pair_normal_forces_of(sim)));
-        });
+
+    // The model assumes small overlaps; say so once when one passes 10 % of a radius.
+    void check_overlap() {
+        if (overlap_warned_ || !(now_[overlap_column] > 0.1)) return;
+        overlap_warned_ = true;
+        std::fprintf(stderr, "%slubdyn-shear: warning: overlap %.3g a, beyond 10 %% of a radius, at strain %.6g (stiffer "
+                     "contacts, a larger --kn, keep overlaps small)\n", p_.quiet ? "" : "\n", now_[overlap_column], sim_.strain());
     }
-    attempt("summary.json", [&] {
-        lubdyn::io::write_file(out("summary.json"), summary_json(sim, p, kt, contact_law, status, wall, phases_before, steady_from, avg, n, phi,
-                                                           sim.steps() - steps_before, held_steps));
-    });
-    std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, angular.csv, final.conf, "
-                "checkpoint.lubdyn%s)\n",
-                status.c_str(), sim.steps() - steps_before, wall, p.out.string().c_str(), trajectory ? ", trajectory.gsd" : "");
-    return code;
-}
+
+    // Snapshot k belongs to row k.
+    void snapshot_pairs() {
+        if (!p_.pair_snapshots) return;
+        char name[32];
+        std::snprintf(name, sizeof name, "pairs_%06zu.csv", snapshot_++);
+        write_pairs(p_.out / name, pairs_now_);
+    }
+
+    void dump_frame() {
+        const double k = sim_.strain() / p_.dump;
+        if (trajectory_ && std::abs(k - std::round(k)) * p_.dump <= tolerance_) trajectory_->write(sim_);
+    }
+
+    Params p_;
+    double kt_;
+    std::string contact_law_;
+    Sim sim_;
+    std::vector<lubdyn::io::ParameterRecord> parameters_;
+    std::chrono::steady_clock::time_point wall_start_;
+    lubdyn::PhaseTimes phases_before_;
+    double target_ = 0.0, steady_from_ = 0.0, tolerance_ = 0.0, phi_ = 0.0, sample_ = 0.0;
+    double sampled_at_ = 0.0;  // the strain of now_
+    double next_output_ = 0.0;  // the next row is at next_output_ × every
+    std::size_t n_ = 0, steps_before_ = 0, snapshot_ = 0;
+    std::ofstream csv_;
+    std::vector<double> now_;  // the state_values of the last sample
+    std::vector<std::vector<double>> rows_;
+    lubdyn::SteadyAverager avg_;
+    lubdyn::AngularDistribution angular_;
+    std::vector<lubdyn::PairNormalForce> pairs_now_;
+    std::optional<lubdyn::io::GsdTrajectory> trajectory_;
+    Progress progress_;
+    // Stress control: steps at the held rate, all and in a row (a run of them stops the run).
+    std::size_t held_steps_ = 0, held_in_a_row_ = 0;
+    std::uint64_t state_id_ = 0;
+    bool overlap_warned_ = false, finished_ = false;
+};
 
 template <int D, class Model>
-int run(const Params& p) {
+std::unique_ptr<Run> make_run_of(const Params& p) {
     using namespace lubdyn;
     require_non_negative("mu", p.mu);
     require_in_range("every", p.every, 0.0, 1e6);
@@ -542,21 +629,18 @@ int run(const Params& p) {
     const Lubrication<Model> lub{.delta = p.delta, .max_gap = p.max_gap};
     const DriverStepControl control{.adaptive = {.d_max = p.dmax}, .fixed_dt = p.dt};
     const std::string source = !p.checkpoint.empty() ? p.checkpoint : (!p.config.empty() ? p.config : "generated");
-    auto go = [&](auto contact, auto scheme, const char* name) {
+    auto go = [&](auto contact, auto scheme, const char* name) -> std::unique_ptr<Run> {
         // Everything is validated here, before the output folder is touched.
         io::CheckpointRecord start = starting_point<D>(p);
         check_resume(p, start.parameters, run_parameters(p, kt, name));
         note_wrapped_positions(start.config, source);
         auto config = io::from_record<D>(std::move(start.config), source);
         if (start.clock) config.box.restore_offset(start.clock->offset);
-        auto continue_run = [&](auto& sim) {
-            if (const auto& c = start.clock) sim.restore_clock({c->time, c->steps, c->last_dt, c->solved_dt});
-            restore_contacts(sim, start.contacts);
-            return drive(sim, p, kt, name, start);
-        };
-        Simulation sim(std::move(config), lub, contact, scheme, control, SelectedSolver(solver_options(p)),
-                       SimulationOptions{.skin = p.skin, .flow = flow, .threads = p.threads}, repulsion);
-        return continue_run(sim);
+        const SimulationOptions options{.skin = p.skin, .flow = flow, .threads = p.threads};
+        using Sim = decltype(Simulation(std::move(config), lub, contact, scheme, control, SelectedSolver(solver_options(p)),
+                                        options, repulsion));
+        return std::make_unique<Driver<Sim>>(p, kt, name, std::move(start), std::move(config), lub, contact, scheme, control,
+                                             SelectedSolver(solver_options(p)), options, repulsion);
     };
     auto with_scheme = [&](auto contact, const char* name) {
         if (p.integrator == "pc") return go(contact, PredictorCorrector{}, name);

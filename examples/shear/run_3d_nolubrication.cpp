@@ -1,4 +1,4 @@
 // One compiled variant of lubdyn-shear; the variants build in parallel.
 #include "run.hpp"
 
-template int shear::run<3, lubdyn::NoLubrication>(const shear::Params&);
+template std::unique_ptr<shear::Run> shear::make_run_of<3, lubdyn::NoLubrication>(const shear::Params&);

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 namespace shear {
@@ -62,8 +63,10 @@ constexpr double explicit_default_dmax = 5e-4;
 /// a variable.
 inline bool has_force_scale(const Params& p) { return p.repulsion > 0.0 || p.critical_load > 0.0; }
 
-/// Runs the simulation for one dimension and lubrication model; returns the exit code.
+class Run;
+
+/// The run of one dimension and lubrication model (driver.hpp's `make_run` picks it).
 template <int D, class Model>
-int run(const Params& p);
+std::unique_ptr<Run> make_run_of(const Params& p);
 
 }  // namespace shear
