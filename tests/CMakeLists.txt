@@ -119,3 +119,11 @@ if(TARGET lubdyn-sweep)
            COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_sweep.py $<TARGET_FILE:lubdyn-sweep>
                    ${CMAKE_CURRENT_BINARY_DIR}/sweep "${sweep_mpiexec}" ${PROJECT_SOURCE_DIR}/scripts/paper-figures)
 endif()
+
+if(TARGET lubdyn_python)
+  # The Python module with pytest (python3-pytest), against lubdyn-shear of the same build.
+  add_test(NAME python COMMAND ${LUBDYN_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python PROPERTIES
+                       ENVIRONMENT "PYTHONPATH=${LUBDYN_PYTHON_DIR};LUBDYN_SHEAR=$<TARGET_FILE:lubdyn-shear>"
+                       TIMEOUT 600)
+endif()

@@ -54,7 +54,7 @@ int execute(Run& run) {
         code = 3;
         std::fprintf(stderr, "\nlubdyn-shear: %s; the last checkpoint written is intact\n", e.what());
     }
-    return run.finish(status, code);
+    return run.finish(status, code, true);
 }
 
 }  // namespace shear

@@ -57,9 +57,9 @@ public:
     virtual bool step() = 0;
     /// \brief Counts the last sample up to the state and writes the closing files
     /// (checkpoint.lubdyn unless `code` is 3, a write error, final.conf, angular.csv, network.svg
-    /// in 2D, summary.json with `status`) and the closing line on stdout. Returns `code`, or 3
-    /// where a file could not be written. No step follows.
-    virtual int finish(const std::string& status, int code) = 0;
+    /// in 2D, summary.json with `status`) and, where `say`, lubdyn-shear's closing line on
+    /// stdout. Returns `code`, or 3 where a file could not be written. No step follows.
+    virtual int finish(const std::string& status, int code, bool say) = 0;
     virtual bool finished() const = 0;
 
     // --- the state -------------------------------------------------------------------------
@@ -87,8 +87,8 @@ public:
     /// \brief The state's rheology: the values of rheology.csv's columns after strain and time
     /// (`column_names()`), computed for the state now.
     virtual std::vector<double> rheology() const = 0;
-    /// \brief The steady averages so far, one for each of those columns, and where their
-    /// window starts (strain).
+    /// \brief The steady averages so far, one for each of those columns after dt and steps
+    /// (summary.json's means), and where their window starts (strain).
     virtual std::vector<lubdyn::MeanWithError> averages() const = 0;
     virtual double steady_from() const = 0;
     /// \brief The rows this run has written, each strain, time and the rheology columns.

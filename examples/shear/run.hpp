@@ -364,7 +364,7 @@ public:
         return true;
     }
 
-    int finish(const std::string& status, int code) override {
+    int finish(const std::string& status, int code, bool say) override {
         if (finished_) throw std::logic_error("the run is finished");
         finished_ = true;
         progress_.finish(sim_.strain(), sim_.steps() - steps_before_);
@@ -401,10 +401,12 @@ public:
                                    summary_json(sim_, p_, kt_, contact_law_, status, wall, phases_before_, steady_from_, avg_,
                                                 n_, phi_, sim_.steps() - steps_before_, held_steps_));
         });
-        std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, angular.csv, final.conf, "
-                    "checkpoint.lubdyn%s)\n",
-                    status.c_str(), sim_.steps() - steps_before_, wall, p_.out.string().c_str(), trajectory_ ? ", trajectory.gsd" : "");
-        std::fflush(stdout);
+        if (say) {
+            std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, angular.csv, "
+                        "final.conf, checkpoint.lubdyn%s)\n",
+                        status.c_str(), sim_.steps() - steps_before_, wall, p_.out.string().c_str(),
+                        trajectory_ ? ", trajectory.gsd" : "");
+        }
         return code;
     }
     bool finished() const override { return finished_; }

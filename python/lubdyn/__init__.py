@@ -1,0 +1,83 @@
+"""lubdyn from Python: dense suspensions of hard spheres under simple shear (lubrication and
+frictional contacts), the run of ``lubdyn-shear`` with its options as keyword arguments.
+
+    import lubdyn
+    run = lubdyn.ShearRun(n=150, phi=0.56, mu=1, strain=2, out="run-out")
+    run.run(callback=lambda r: print(r.strain, r.rheology()["eta_r"]))
+    print(run.averages()["eta_r"])
+
+Units as in docs/parameters.md: lengths in a (the small radius), time in 1/shear rate, stresses
+in eta0 * shear rate; with ``repulsion`` or ``critical_load`` forces in F0 (docs/thickening.md).
+See docs/python.md.
+"""
+
+import os
+
+from ._lubdyn import NumericalError, ShearJammed, _ShearRun, _Trajectory, columns, read_config
+
+__all__ = ["ShearRun", "Trajectory", "NumericalError", "ShearJammed", "columns", "read_config"]
+
+
+def _arguments(options):
+    """lubdyn-shear's command line for keyword options: ``size_ratio=1.4`` is ``--size-ratio 1.4``,
+    a flag is ``True`` (given) or ``False`` (not), ``None`` leaves an option at its default."""
+    args = []
+    for name, value in options.items():
+        flag = "--" + name.replace("_", "-")
+        if value is None or value is False:
+            continue
+        if value is True:
+            args.append(flag)
+            continue
+        if isinstance(value, float):
+            text = repr(value)  # the shortest text that reads back as the same double
+        elif isinstance(value, os.PathLike):
+            text = os.fspath(value)
+        else:
+            text = str(value)
+        args += [flag, text]
+    return args
+
+
+class ShearRun(_ShearRun):
+    """A run of ``lubdyn-shear``: the same options under the same names (dashes as underscores)
+    and defaults, the same steps and the same files in ``out`` (rheology.csv, checkpoint.lubdyn,
+    summary.json, ...).
+
+    ``ShearRun(n=1000, phi=0.56, mu=1)`` generates a start; ``config=`` starts from a
+    configuration file, ``checkpoint=`` resumes a checkpoint. A bad option raises ``ValueError``
+    naming it, its value and the allowed range; an unknown one ``TypeError``.
+
+    ``step()`` takes one step (``True`` where it wrote an output row); ``run(until=None,
+    callback=None)`` steps to the strain ``until`` (the target strain by default; it stops at the
+    first step that reaches it) and calls ``callback(run)`` after each output row, finishing the
+    run at its target. Ctrl-C raises ``KeyboardInterrupt`` after the current step with the state
+    intact; the GIL is released while stepping. ``finish()`` writes the closing files; a ``with``
+    block finishes the run on leaving.
+    """
+
+    def __init__(self, **options):
+        super().__init__(_arguments(options))
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, error, traceback):
+        if not self.finished:
+            if error is None:
+                self.finish()
+            else:
+                self.finish(f"stopped at strain {self.strain!r} by {kind.__name__}: {error}")
+        return False
+
+    def columns(self):
+        """The names of ``rows``' columns, those of rheology.csv."""
+        return columns()
+
+
+class Trajectory(_Trajectory):
+    """A GSD trajectory (HOOMD's schema, as ``lubdyn-shear --dump`` writes): ``write(run)`` adds
+    a frame of the run's state. ``append=True`` continues an existing file."""
+
+    def __init__(self, path, append=False):
+        super().__init__(os.fspath(path), append)
