@@ -329,6 +329,13 @@ PYBIND11_MODULE(_lubdyn, m) {
         .def("write", [](lubdyn::io::GsdTrajectory& t, PyShearRun& r) { r.write_frame(t); }, py::arg("run"));
 
     m.def("read_config", &read_config, py::arg("path"));
+    m.def("_help", [] {  // lubdyn-shear --help: every option with its default and unit
+        const char* argv[] = {"lubdyn-shear", "--help"};
+        shear::Params p;
+        std::ostringstream out, err;
+        shear::parse_options(2, argv, p, out, err);
+        return out.str();
+    });
     m.def("columns", [] {
         std::vector<std::string> c = {"strain", "time"};
         for (const auto& name : shear::column_names()) c.push_back(name);

@@ -12,10 +12,16 @@ See docs/python.md.
 """
 
 import os
+import re
 
-from ._lubdyn import NumericalError, ShearJammed, _ShearRun, _Trajectory, columns, read_config
+from ._lubdyn import NumericalError, ShearJammed, _help, _ShearRun, _Trajectory, columns, read_config
 
 __all__ = ["ShearRun", "Trajectory", "NumericalError", "ShearJammed", "columns", "read_config"]
+
+
+# lubdyn-shear's options in Python's spelling, from its --help.
+_OPTIONS = tuple(name.replace("-", "_") for name in re.findall(r"^\s+--([a-z][a-z0-9-]*)", _help(), re.M)
+                 if name != "help")
 
 
 def _arguments(options):
@@ -54,9 +60,16 @@ class ShearRun(_ShearRun):
     run at its target. Ctrl-C raises ``KeyboardInterrupt`` after the current step with the state
     intact; the GIL is released while stepping. ``finish()`` writes the closing files; a ``with``
     block finishes the run on leaving.
+
+    The options, as ``lubdyn-shear --help`` lists them (``--size-ratio`` is ``size_ratio=``):
+
     """
 
     def __init__(self, **options):
+        unknown = [name for name in options if name not in _OPTIONS]
+        if unknown:
+            raise TypeError(f"ShearRun() got an unexpected keyword argument {unknown[0]!r}; the options are "
+                            f"lubdyn-shear's: {', '.join(_OPTIONS)}")
         super().__init__(_arguments(options))
 
     def __enter__(self):
@@ -73,6 +86,9 @@ class ShearRun(_ShearRun):
     def columns(self):
         """The names of ``rows``' columns, those of rheology.csv."""
         return columns()
+
+
+ShearRun.__doc__ += re.sub(r"^.*?Options:\n", "", _help(), flags=re.S)
 
 
 class Trajectory(_Trajectory):

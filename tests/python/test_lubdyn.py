@@ -131,8 +131,9 @@ def test_bad_options_raise_python_errors_naming_them(tmp_path):
         lubdyn.ShearRun(phi=0.9, out=tmp_path)
     with pytest.raises(ValueError, match="integrator"):
         lubdyn.ShearRun(integrator="rk4", out=tmp_path)
-    with pytest.raises(TypeError, match="--no-such"):
+    with pytest.raises(TypeError, match="'no_such'.*critical_load"):
         lubdyn.ShearRun(no_such=1, out=tmp_path)
+    assert "--critical-load" in lubdyn.ShearRun.__doc__
     with pytest.raises(ValueError, match="rate"):
         lubdyn.ShearRun(rate=2.0, out=tmp_path)
     with pytest.raises(RuntimeError, match="nope.conf"):
