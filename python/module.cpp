@@ -64,21 +64,23 @@ public:
         const double to = until.value_or(target);
         lubdyn::require_parameter(std::isfinite(to), "until", to, "a finite strain");
         const double tolerance = 1e-12 * std::max(1.0, std::abs(target));
-        while (!run_->done() && to - run_->strain() > tolerance) {
+        while (!state().done() && to - state().strain() > tolerance) {
             const bool row = step();
-            // Ctrl-C raises KeyboardInterrupt here, after the step: the state is whole.
-            if (PyErr_CheckSignals() != 0) throw py::error_already_set();
             if (row && !callback.is_none()) callback(py::cast(this, py::return_value_policy::reference));
+            // Ctrl-C raises KeyboardInterrupt here, after the step and its row's callback: the
+            // state is whole.
+            if (PyErr_CheckSignals() != 0) throw py::error_already_set();
         }
-        if (run_->done() && !run_->finished()) finish(std::nullopt);
+        if (state().done() && !state().finished()) finish(std::nullopt);
     }
 
     void finish(const std::optional<std::string>& status) {
         Busy busy(*this);
         std::string s = status.value_or(run_->done() ? "completed" : "stopped at strain " + std::to_string(run_->strain()));
         if (run_->finish(s, 0, false) != 0) {
-            throw std::runtime_error("the run's closing files were not all written in " + run_->params().out.string() +
-                                     " (see the messages on stderr)");
+            throw std::runtime_error("the run's files were not all written in " + run_->params().out.string() +
+                                     " (see the messages on stderr; after a write error at a step the last checkpoint "
+                                     "written is kept)");
         }
     }
 
@@ -188,7 +190,7 @@ public:
 
     py::array_t<double> rows() {
         const auto& rows = state().rows();
-        const auto width = static_cast<py::ssize_t>(shear::column_names().size() + 2);
+        const auto width = static_cast<py::ssize_t>(state().row_names().size());
         Array a({static_cast<py::ssize_t>(rows.size()), width});
         for (std::size_t r = 0; r < rows.size(); ++r) {
             std::memcpy(a.mutable_data(static_cast<py::ssize_t>(r), 0), rows[r].data(), rows[r].size() * sizeof(double));
@@ -311,6 +313,7 @@ PYBIND11_MODULE(_lubdyn, m) {
         .def_property_readonly("angular_velocities", [](PyShearRun& r) { return r.velocity_part(true); })
         .def_property_readonly("options", &PyShearRun::options)
         .def_property_readonly("rows", &PyShearRun::rows)
+        .def("columns", [](const PyShearRun& r) { return r.run_state().row_names(); })
         .def("contacts", &PyShearRun::contacts)
         .def("particle_stresses", &PyShearRun::particle_stresses)
         .def("rheology", &PyShearRun::rheology)

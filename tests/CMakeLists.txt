@@ -42,7 +42,7 @@ if(TARGET lubdyn::cholmod)
 
   lubdyn_test_executable(test_dynamics
     SOURCES contact/test_contact_law.cpp integrate/test_integrators.cpp integrate/test_implicit_contacts.cpp
-            integrate/test_thickening.cpp
+            integrate/test_thickening.cpp integrate/test_reversal.cpp
     LIBS lubdyn::lubdyn lubdyn::cholmod lubdyn::io)
 
 

@@ -4,7 +4,7 @@ friction (F_CL = F0, the unit of force; mu = 1; k_n = 1e5 in 6 pi eta0 a gammado
 docs/thickening.md) at a few rates, the steady viscosity of each against its shear stress, drawn
 with matplotlib.
 
-  PYTHONPATH=build/test/python examples/python/flow_curve.py            # N = 100, 4 rates, ~4 min on one core
+  PYTHONPATH=build/test/python examples/python/flow_curve.py            # N = 150, 4 rates, ~40 s on one core
   PYTHONPATH=build/test/python examples/python/flow_curve.py --n 60 --strain 0.1 --rates 0.03 3
 
 Each run writes lubdyn-shear's files into OUT/rate_<rate>/; the figure is OUT/flow_curve.png.

@@ -37,7 +37,7 @@ int execute(Run& run) {
     int code = 0;
     try {
         while (!run.done() && stop_signal == 0) run.step();
-        if (stop_signal != 0) {
+        if (stop_signal != 0 && !run.done()) {  // a signal during the last step: the run is complete
             status = "interrupted at strain " + std::to_string(run.strain());
             code = 128 + stop_signal;
         }

@@ -52,13 +52,15 @@ public:
     /// reaches the row writes it (rheology.csv, checkpoint.lubdyn, a pair snapshot, a frame).
     /// Returns whether it did.
     /// \throws ShearJammed; lubdyn::NumericalError (the state is then the one before the step);
-    /// std::runtime_error for a file that cannot be written; std::logic_error after `finish` or
-    /// past the target.
+    /// std::runtime_error for a file that cannot be written (no step follows it: the run is to be
+    /// finished, keeping the last checkpoint written); std::logic_error after `finish`, after
+    /// such a write error, or past the target.
     virtual bool step() = 0;
     /// \brief Counts the last sample up to the state and writes the closing files
     /// (checkpoint.lubdyn unless `code` is 3, a write error, final.conf, angular.csv, network.svg
     /// in 2D, summary.json with `status`) and, where `say`, lubdyn-shear's closing line on
-    /// stdout. Returns `code`, or 3 where a file could not be written. No step follows.
+    /// stdout. Returns `code`, or 3 where a file could not be written, now or at a step
+    /// (`code` is then 3 whatever was passed). No step follows.
     virtual int finish(const std::string& status, int code, bool say) = 0;
     virtual bool finished() const = 0;
 
@@ -91,8 +93,11 @@ public:
     /// (summary.json's means), and where their window starts (strain).
     virtual std::vector<lubdyn::MeanWithError> averages() const = 0;
     virtual double steady_from() const = 0;
-    /// \brief The rows this run has written, each strain, time and the rheology columns.
+    /// \brief The rows this run has written, each strain, time and the rheology columns (and,
+    /// where the flow reverses, the signed strain and the direction).
     virtual const std::vector<std::vector<double>>& rows() const = 0;
+    /// \brief rheology.csv's columns, those of `rows`.
+    virtual std::vector<std::string> row_names() const = 0;
 
     // --- files -----------------------------------------------------------------------------
     virtual void write_checkpoint(const std::filesystem::path& path) const = 0;

@@ -87,6 +87,12 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
         ->needs(checkpoint);
     app.add_option("--out", p.out, "output folder");
     app.add_option("--every", p.every, "output interval in strain");
+    app.add_option("--reverse-at", p.reverse_at,
+                   "reverse the flow (the rate's sign) at these accumulated strains, each a multiple of --every: the row "
+                   "there is the state before, the next step the first one back (rate control; docs/histories.md)")
+        ->default_str("none");
+    app.add_option("--reverse-every", p.reverse_every,
+                   "reverse the flow every this much accumulated strain, a multiple of --every (cyclic reversal); 0: never");
     app.add_option("--steady-from", p.steady_from, "strain (from the start) where steady-state averages begin")
         ->default_str("strain/2");
     app.add_option("--sample", p.sample,

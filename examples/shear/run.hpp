@@ -37,6 +37,16 @@ inline bool is_physics_parameter(const std::string& name) {
     return false;
 }
 
+// The reversal strains as one word: "1,2.5" or "none".
+inline std::string reversal_list(const Params& p) {
+    std::string s;
+    for (double g : p.reverse_at) {
+        if (!s.empty()) s += ',';
+        s += json_number(g);
+    }
+    return s.empty() ? "none" : s;
+}
+
 inline std::vector<lubdyn::io::ParameterRecord> run_parameters(const Params& p, double kt, const std::string& contact_law) {
     return {{"dim", std::to_string(p.dim)},       {"lubrication", p.lubrication},
             {"delta", json_number(p.delta)},      {"max_gap", json_number(p.max_gap)},
@@ -47,6 +57,7 @@ inline std::vector<lubdyn::io::ParameterRecord> run_parameters(const Params& p, 
             {"stress", json_number(p.stress)},    {"scale_stiffness", p.scale_stiffness ? "1" : "0"},
             {"integrator", p.integrator},         {"dmax", json_number(p.dmax)},
             {"dt", json_number(p.dt)},
+            {"reverse_at", reversal_list(p)},     {"reverse_every", json_number(p.reverse_every)},
             {"solver", p.solver},                 {"tolerance", json_number(p.tolerance)},
             {"skin", json_number(p.skin)},        {"threads", std::to_string(p.threads)}};
 }
@@ -117,7 +128,8 @@ lubdyn::io::CheckpointRecord checkpoint_of(const Sim& sim, const std::vector<lub
                                            const lubdyn::SteadyAverager& averages, const lubdyn::AngularDistribution& angular) {
     const lubdyn::RunClock k = sim.clock();
     lubdyn::io::CheckpointRecord c{lubdyn::io::to_record(sim.configuration()), {},
-                                   lubdyn::io::ClockRecord{k.time, k.steps, k.last_dt, k.solved_dt, sim.box().offset()},
+                                   lubdyn::io::ClockRecord{k.time, k.steps, k.last_dt, k.solved_dt, sim.box().offset(),
+                                                           sim.strain(), sim.direction()},
                                    parameters, {{"averages", averages.state()}, {"angular", angular.state()}}};
     if constexpr (Sim::ContactLawType::tracks_history && StretchState<typename Sim::ContactState>) {
         for (const auto& e : sim.contact_history().entries()) c.contacts.push_back({e.pair.i, e.pair.j, e.state.xi});
@@ -146,13 +158,14 @@ inline double sample_interval(const Params& p) { return p.sample < 0.0 ? 0.1 * p
 template <class Sim>
 std::vector<double> state_values(const Sim& sim) {
     const lubdyn::StressComponents s = lubdyn::stress_of(sim);
+    const int direction = sim.direction();  // the observables in the flow's frame
     const auto contacts = static_cast<double>(sim.contact_count());
     auto fraction = [&](std::size_t k) { return contacts > 0 ? static_cast<double>(k) / contacts : 0.0; };
     std::vector<double> v = {sim.last_dt(), static_cast<double>(sim.steps()), contacts, sim.max_overlap(),
                              fraction(sim.sliding_count()), fraction(sim.frictional_count()), sim.rate(),
-                             lubdyn::ShearFlow::stress_of(lubdyn::rheology(s.total(), Sim::dim).eta_r, sim.rate())};
+                             lubdyn::ShearFlow::stress_of(lubdyn::rheology(s.total(), Sim::dim, direction).eta_r, sim.rate())};
     for (const auto& c : components()) {
-        const auto o = observable_values(lubdyn::rheology(c.of(s), Sim::dim));
+        const auto o = observable_values(lubdyn::rheology(c.of(s), Sim::dim, direction));
         v.insert(v.end(), o.begin(), o.end());
     }
     return v;
@@ -266,6 +279,8 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     param("dt", json_number(p.dt > 0.0 ? p.dt : std::nan("")), "1/gammadot");
     param("strain", json_number(p.strain), "-");
     param("every", json_number(p.every), "strain");
+    param("reverse_at", "[" + (p.reverse_at.empty() ? std::string() : reversal_list(p)) + "]", "strain");
+    param("reverse_every", json_number(p.reverse_every), "strain");
     param("steady_from", json_number(steady_from), "strain");
     param("sample", json_number(sample_interval(p)), "strain");
     param("dump", json_number(p.dump), "strain");
@@ -321,7 +336,16 @@ public:
 
     bool step() override {
         if (finished_) throw std::logic_error("the run is finished");
+        if (write_failed_) throw std::logic_error("the run stopped at a file it could not write; finish it");
         if (done()) throw std::logic_error("the run is at its target strain " + json_number(target_));
+        // A reversal strain's row is the state before it; the flow turns before the next step.
+        if (reversal_due() && !(std::abs(reversed_at_ - sim_.strain()) <= tolerance_)) {
+            sim_.reverse();
+            reversed_at_ = sim_.strain();
+            ++state_id_;
+            now_ = state_values(sim_);
+            if (in_window() || p_.pair_snapshots) pairs_now_ = lubdyn::pair_normal_forces_of(sim_);
+        }
         const double stop = std::min(next_output_ * p_.every, target_);
         sim_.step(stop - sim_.strain());
         ++state_id_;
@@ -355,18 +379,24 @@ public:
         ++state_id_;
         now_ = state_values(sim_);
         if (in_window() || p_.pair_snapshots) pairs_now_ = lubdyn::pair_normal_forces_of(sim_);
-        write_row();
-        snapshot_pairs();
-        dump_frame();
-        // A run killed outright loses at most one output interval.
-        write_checkpoint(out("checkpoint.lubdyn"));
         next_output_ += 1.0;
+        try {
+            write_row();
+            snapshot_pairs();
+            dump_frame();
+            // A run killed outright loses at most one output interval.
+            write_checkpoint(out("checkpoint.lubdyn"));
+        } catch (...) {
+            write_failed_ = true;  // the last checkpoint written stays the one to resume from
+            throw;
+        }
         return true;
     }
 
     int finish(const std::string& status, int code, bool say) override {
         if (finished_) throw std::logic_error("the run is finished");
         finished_ = true;
+        if (write_failed_ && code == 0) code = 3;
         progress_.finish(sim_.strain(), sim_.steps() - steps_before_);
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
         // The closing files, each on its own: one that fails does not keep the others from being written.
@@ -456,6 +486,12 @@ public:
     }
     double steady_from() const override { return steady_from_; }
     const std::vector<std::vector<double>>& rows() const override { return rows_; }
+    std::vector<std::string> row_names() const override {
+        std::vector<std::string> names = {"strain", "time"};
+        for (const auto& c : column_names()) names.push_back(c);
+        if (reverses()) names.insert(names.end(), {"signed_strain", "direction"});
+        return names;
+    }
 
     void write_checkpoint(const std::filesystem::path& path) const override {
         lubdyn::io::write_checkpoint(path, checkpoint_of(sim_, parameters_, avg_, angular_));
@@ -469,6 +505,15 @@ private:
     static constexpr std::size_t overlap_column = 3, eta_r_column = 8;  // of state_values
 
     std::filesystem::path out(const char* name) const { return p_.out / name; }
+    bool reverses() const { return !p_.reverse_at.empty() || p_.reverse_every > 0.0; }
+    bool reversal_due() const {
+        const double g = sim_.strain();
+        if (p_.reverse_every > 0.0) {
+            const double k = std::round(g / p_.reverse_every);
+            if (k >= 1.0 && std::abs(g - k * p_.reverse_every) <= tolerance_) return true;
+        }
+        return std::any_of(p_.reverse_at.begin(), p_.reverse_at.end(), [&](double r) { return std::abs(g - r) <= tolerance_; });
+    }
     bool in_window() const { return sim_.strain() >= steady_from_ - tolerance_; }
 
     // The output folder, the start's row and the averages, as the run begins.
@@ -484,8 +529,11 @@ private:
         steps_before_ = sim_.steps();
         require_writable(p_.out);
 
-        std::string header = "strain,time";
-        for (const auto& c : column_names()) header += ',' + c;
+        std::string header;
+        for (const auto& c : row_names()) {
+            if (!header.empty()) header += ',';
+            header += c;
+        }
         // The file starts as its header and, for --append, the rows before this start; it is
         // replaced whole, so that an interrupted rewrite loses nothing.
         std::size_t rows_kept = 0;
@@ -542,11 +590,13 @@ private:
     void write_row() {
         csv_ << json_number(sim_.strain()) << ',' << json_number(sim_.time());
         for (double v : now_) csv_ << ',' << json_number(v);
+        if (reverses()) csv_ << ',' << json_number(sim_.signed_strain()) << ',' << sim_.direction();
         csv_ << '\n';
         csv_.flush();
         if (!csv_) throw std::runtime_error("rheology.csv: write failed (" + std::string(std::strerror(errno)) + ")");
         rows_.push_back({sim_.strain(), sim_.time()});
         rows_.back().insert(rows_.back().end(), now_.begin(), now_.end());
+        if (reverses()) rows_.back().insert(rows_.back().end(), {sim_.signed_strain(), static_cast<double>(sim_.direction())});
     }
 
     // The model assumes small overlaps; say so once when one passes 10 % of a radius.
@@ -580,6 +630,7 @@ private:
     double target_ = 0.0, steady_from_ = 0.0, tolerance_ = 0.0, phi_ = 0.0, sample_ = 0.0;
     double sampled_at_ = 0.0;  // the strain of now_
     double next_output_ = 0.0;  // the next row is at next_output_ × every
+    double reversed_at_ = std::nan("");  // the strain of the last reversal
     std::size_t n_ = 0, steps_before_ = 0, snapshot_ = 0;
     std::ofstream csv_;
     std::vector<double> now_;  // the state_values of the last sample
@@ -592,7 +643,7 @@ private:
     // Stress control: steps at the held rate, all and in a row (a run of them stops the run).
     std::size_t held_steps_ = 0, held_in_a_row_ = 0;
     std::uint64_t state_id_ = 0;
-    bool overlap_warned_ = false, finished_ = false;
+    bool overlap_warned_ = false, finished_ = false, write_failed_ = false;
 };
 
 template <int D, class Model>
@@ -607,6 +658,16 @@ std::unique_ptr<Run> make_run_of(const Params& p) {
                           "0 or a multiple of --every (" + json_number(p.every) + ")");
     }
     require_positive("strain", p.strain);
+    auto on_grid = [&](double g) { return std::abs(g / p.every - std::round(g / p.every)) < 1e-9; };
+    for (double g : p.reverse_at) {
+        require_parameter(std::isfinite(g) && g > 0.0 && on_grid(g), "reverse-at", g,
+                          "> 0 and a multiple of --every (" + json_number(p.every) + ")");
+    }
+    require_parameter(std::isfinite(p.reverse_every) && p.reverse_every >= 0.0 && on_grid(p.reverse_every), "reverse-every",
+                      p.reverse_every, "0 or a multiple of --every (" + json_number(p.every) + ")");
+    if (!p.reverse_at.empty() || p.reverse_every > 0.0) {
+        require_parameter(p.stress == 0.0, "stress", p.stress, "unset with --reverse-at or --reverse-every (rate control only)");
+    }
     require_parameter(p.threads >= 1, "threads", p.threads, ">= 1");
     require_parameter(p.jammed_after >= 1, "jammed-after", p.jammed_after, ">= 1 (steps)");
     const double kt = p.kt < 0.0 ? 0.5 * p.kn : p.kt;
@@ -637,7 +698,10 @@ std::unique_ptr<Run> make_run_of(const Params& p) {
         check_resume(p, start.parameters, run_parameters(p, kt, name));
         note_wrapped_positions(start.config, source);
         auto config = io::from_record<D>(std::move(start.config), source);
-        if (start.clock) config.box.restore_offset(start.clock->offset);
+        if (const auto& c = start.clock) {
+            config.box.restore_flow(c->accumulated_strain.value_or(config.box.strain()), c->direction);
+            config.box.restore_offset(c->offset);
+        }
         const SimulationOptions options{.skin = p.skin, .flow = flow, .threads = p.threads};
         using Sim = decltype(Simulation(std::move(config), lub, contact, scheme, control, SelectedSolver(solver_options(p)),
                                         options, repulsion));

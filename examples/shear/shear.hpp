@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace shear {
 
@@ -39,6 +40,10 @@ struct Params {
     std::string checkpoint;
     std::filesystem::path out = "shear-out";
     double every = 0.02;
+    // Flow reversal (rate control): the rate's sign flips at these accumulated strains, and every
+    // `reverse_every` of strain (0: never); each a multiple of `every`.
+    std::vector<double> reverse_at;
+    double reverse_every = 0.0;
     double steady_from = -1.0;  // < 0: strain/2
     double sample = -1.0;       // strain between samples of the averages; < 0: every/10, 0: each step
     int threads = 1;

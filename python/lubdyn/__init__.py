@@ -14,35 +14,47 @@ See docs/python.md.
 import os
 import re
 
+import numpy
+
 from ._lubdyn import NumericalError, ShearJammed, _help, _ShearRun, _Trajectory, columns, read_config
 
 __all__ = ["ShearRun", "Trajectory", "NumericalError", "ShearJammed", "columns", "read_config"]
 
 
-# lubdyn-shear's options in Python's spelling, from its --help.
-_OPTIONS = tuple(name.replace("-", "_") for name in re.findall(r"^\s+--([a-z][a-z0-9-]*)", _help(), re.M)
-                 if name != "help")
+# lubdyn-shear's options in Python's spelling, from its --help; flags are those without a value type.
+_HELP_OPTIONS = re.findall(r"^\s+--([a-z][a-z0-9-]*)( [A-Z]+)?", _help(), re.M)
+_OPTIONS = tuple(name.replace("-", "_") for name, _ in _HELP_OPTIONS if name != "help")
+_FLAGS = frozenset(name.replace("-", "_") for name, kind in _HELP_OPTIONS if not kind and name != "help")
 
 
 def _arguments(options):
     """lubdyn-shear's command line for keyword options: ``size_ratio=1.4`` is ``--size-ratio 1.4``,
-    a flag is ``True`` (given) or ``False`` (not), ``None`` leaves an option at its default."""
+    a flag is ``True`` (given) or ``False`` (not), ``None`` leaves an option at its default, a list
+    or tuple gives each of its values (``reverse_at=[1, 2]``)."""
     args = []
     for name, value in options.items():
         flag = "--" + name.replace("_", "-")
-        if value is None or value is False:
+        if value is None:
             continue
-        if value is True:
-            args.append(flag)
+        if isinstance(value, (bool, numpy.bool_)):
+            if name not in _FLAGS:
+                raise TypeError(f"{name}={value!r}: {name} takes a value, not True or False")
+            if value:
+                args.append(flag)
             continue
-        if isinstance(value, float):
-            text = repr(value)  # the shortest text that reads back as the same double
-        elif isinstance(value, os.PathLike):
-            text = os.fspath(value)
-        else:
-            text = str(value)
-        args += [flag, text]
+        if name in _FLAGS:
+            raise TypeError(f"{name}={value!r}: {name} is a flag, True or False")
+        values = value if isinstance(value, (list, tuple)) else [value]
+        args += [flag] + [_text(v) for v in values]
     return args
+
+
+def _text(value):
+    if isinstance(value, float):
+        return repr(float(value))  # the shortest text that reads back as the same double (numpy floats too)
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    return str(value)
 
 
 class ShearRun(_ShearRun):
@@ -83,12 +95,8 @@ class ShearRun(_ShearRun):
                 self.finish(f"stopped at strain {self.strain!r} by {kind.__name__}: {error}")
         return False
 
-    def columns(self):
-        """The names of ``rows``' columns, those of rheology.csv."""
-        return columns()
 
-
-ShearRun.__doc__ += re.sub(r"^.*?Options:\n", "", _help(), flags=re.S)
+ShearRun.__doc__ = (ShearRun.__doc__ or "") + re.sub(r"^.*?Options:\n", "", _help(), flags=re.S)  # None under -OO
 
 
 class Trajectory(_Trajectory):

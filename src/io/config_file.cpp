@@ -174,7 +174,7 @@ ConfigRecord parse_config(std::istream& in, const std::string& source) {
 CheckpointRecord parse_checkpoint(std::istream& in, const std::string& source) {
     Reader reader(in, source);
     CheckpointRecord checkpoint;
-    const int version = expect_header(reader, "lubdyn-checkpoint", 3);
+    const int version = expect_header(reader, "lubdyn-checkpoint", 4);
     if (version >= 2) {
         ClockRecord clock;
         clock.time = reader.number(reader.expect("time", 1)[1], "time");
@@ -183,6 +183,12 @@ CheckpointRecord parse_checkpoint(std::istream& in, const std::string& source) {
         clock.solved_dt = reader.number(reader.expect("solved_dt", 1)[1], "solved_dt");
         clock.offset = reader.number(reader.expect("offset", 1)[1], "offset");
         if (clock.time < 0.0 || clock.last_dt < 0.0 || clock.solved_dt < 0.0) reader.fail("time, last_dt and solved_dt must be >= 0");
+        if (version >= 4) {
+            clock.accumulated_strain = reader.number(reader.expect("strain", 1)[1], "accumulated strain");
+            const double direction = reader.number(reader.expect("direction", 1)[1], "direction");
+            if (direction != 1.0 && direction != -1.0) reader.fail("direction must be 1 or -1");
+            clock.direction = static_cast<int>(direction);
+        }
         checkpoint.clock = clock;
         const std::size_t n_parameters = count_of(reader, reader.expect("parameters", 1)[1], "parameter count");
         std::vector<std::string> words;
@@ -258,11 +264,12 @@ void write_config(std::ostream& out, const ConfigRecord& record) {
 void write_checkpoint(std::ostream& out, const CheckpointRecord& checkpoint) {
     out << "# lubdyn checkpoint: the run's clock (time 1/gammadot) and parameters, the configuration and the\n"
         << "# contact states (tangential stretch xi, units a)\n"
-        << "lubdyn-checkpoint 3\n";
+        << "lubdyn-checkpoint 4\n";
     out.precision(std::numeric_limits<double>::max_digits10);
     const ClockRecord clock = checkpoint.clock.value_or(ClockRecord{});
     out << "time " << clock.time << "\nsteps " << clock.steps << "\nlast_dt " << clock.last_dt << "\nsolved_dt "
-        << clock.solved_dt << "\noffset " << clock.offset << '\n';
+        << clock.solved_dt << "\noffset " << clock.offset << "\nstrain "
+        << clock.accumulated_strain.value_or(checkpoint.config.strain) << "\ndirection " << clock.direction << '\n';
     out << "parameters " << checkpoint.parameters.size() << '\n';
     for (const auto& q : checkpoint.parameters) {
         const auto bad = [](const std::string& w) { return w.empty() || w.find_first_of(" \t\r\n#") != std::string::npos; };

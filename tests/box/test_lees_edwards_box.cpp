@@ -69,7 +69,7 @@ TEST_CASE("box: velocity difference across the boundary has the sign of the shea
     const Vec3 top(2, 9.5, 1), bottom(2, 0.5, 1);
     const Vec3 r = box.separation(top, bottom);  // the image of `bottom` lies above `top`
     REQUIRE(r.y() == Approx(1.0));
-    const Vec3 du = LeesEdwardsBox<3>::affine_velocity_difference(r);
+    const Vec3 du = box.affine_velocity_difference(r);
     CHECK(du.x() == Approx(1.0));  // the image above moves faster in +x
     // Consistent with u∞ at the image: u∞(bottom) + γ̇ L_y − u∞(top).
     const double via_image = box.affine_velocity(bottom).x() + 10.0 - box.affine_velocity(top).x();
@@ -104,3 +104,30 @@ TEST_CASE("box: an offset advanced step by step is restored exactly, and checked
     CHECK_THROWS_AS(restored.restore_offset(7.3), InvalidParameter);
     CHECK_THROWS_AS(restored.restore_offset(std::fmod(stepped.offset() + 1.0, 7.3)), InvalidParameter);
 }
+
+TEST_CASE("box: a reversed flow runs its signed strain and offset back, its accumulated strain on", "[box]") {
+    LeesEdwardsBox<3> box(Vec3(10, 8, 10), 0.0);
+    box.advance_strain(0.5);
+    CHECK(box.offset() == Approx(4.0));
+    box.reverse();
+    CHECK(box.direction() == -1);
+    box.advance_strain(0.75);
+    CHECK(box.strain() == Approx(1.25));
+    CHECK(box.signed_strain() == Approx(-0.25));
+    CHECK(box.offset() == Approx(10.0 - 2.0));  // −0.25 × 8 modulo 10
+    // The imposed flow changes sign: u∞, its difference across the boundary, E∞ and Ω∞.
+    CHECK(box.affine_velocity(Vec3(1, 6, 1)).x() == Approx(-2.0));
+    CHECK(box.affine_velocity_difference(Vec3(0, 8, 0)).x() == Approx(-8.0));
+    CHECK(box.rate_of_strain()(0, 1) == Approx(-0.5));
+    CHECK(box.angular_velocity().z() == Approx(0.5));
+    // An offset is restored against the signed strain; a restart's clock and direction too.
+    LeesEdwardsBox<3> again(Vec3(10, 8, 10), box.signed_strain());
+    again.restore_flow(box.strain(), box.direction());
+    again.restore_offset(box.offset());
+    CHECK(again.offset() == box.offset());
+    CHECK(again.strain() == box.strain());
+    CHECK(again.direction() == -1);
+    CHECK_THROWS_WITH(again.restore_flow(1.0, 0), Catch::Contains("1 or -1"));
+    CHECK_THROWS_WITH(again.restore_offset(5.0), Catch::Contains("signed strain"));
+}
+

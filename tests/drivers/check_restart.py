@@ -16,6 +16,8 @@
   and a message, leaving the checkpoint of the last output intact and resumable.
 - SIGINT and SIGTERM after the first output stop the run with 130 and 143, a checkpoint and a
   summary that says so; the run resumes from it.
+- Flow reversal (--reverse-every): the rows' signed strain and direction, and an exact restart
+  at a reversal strain.
 """
 import json
 import os
@@ -176,6 +178,33 @@ def signals(shear, work):
         print(f"check_restart: {sig.name} -> exit {code}, {status}, resumed")
 
 
+def reversal(shear, work):
+    """--reverse-every: the rows carry the signed strain and the direction, the signed strain turns
+    back at each reversal, and a run stopped at a reversal strain and continued with --append
+    writes the uninterrupted run's rows byte for byte (the row there is the state before the
+    reversal; the resumed run reverses before its first step)."""
+    knobs = ["--integrator", "implicit", "--solver", "direct", "--reverse-every", "0.05"] + EVERY
+    whole, part = (os.path.join(work, f"reversal_{k}") for k in ("whole", "part"))
+    run(shear, SCENE + knobs + ["--strain", "0.125", "--out", whole], check=True)
+    run(shear, SCENE + knobs + ["--strain", "0.05", "--out", part], check=True)
+    r = run(shear, ["--checkpoint", os.path.join(part, "checkpoint.lubdyn"), "--append", "--strain", "0.075", "--quiet",
+                    "--out", part] + knobs)
+    if r.returncode != 0 or rows(part) != rows(whole):
+        fail(f"reversal: the resumed run's rows differ from the uninterrupted run's ({r.returncode} {r.stderr})")
+    names = rows(whole)[0].split(",")
+    table = [dict(zip(names, map(float, line.split(",")))) for line in rows(whole)[1:]]
+    signed = [round(t["signed_strain"], 9) for t in table]
+    if signed != [0.0, 0.025, 0.05, 0.025, 0.0, 0.025] or [t["direction"] for t in table] != [1, 1, 1, -1, -1, 1]:
+        fail(f"reversal: signed strains {signed}, directions {[t['direction'] for t in table]}")
+    if [round(t["strain"], 9) for t in table] != [0.0, 0.025, 0.05, 0.075, 0.1, 0.125] or not all(t["rate"] == 1 for t in table):
+        fail("reversal: the accumulated strain or the rate is not the clock's")
+    r = run(shear, SCENE + ["--reverse-at", "0.03", "--strain", "0.05", "--out", os.path.join(work, "off_grid")] + EVERY)
+    if r.returncode == 0 or "reverse-at" not in r.stderr or "multiple of --every" not in r.stderr:
+        fail(f"a reversal off the output grid was not refused: {r.returncode} {r.stderr}")
+    print("check_restart: reversal: signed strain and direction in the rows; a resumed run at a reversal continues "
+          "byte for byte")
+
+
 def main():
     shear, work = sys.argv[1], sys.argv[2]
     shutil.rmtree(work, ignore_errors=True)
@@ -185,6 +214,7 @@ def main():
     unwritable(shear, work)
     write_error(shear, work)
     signals(shear, work)
+    reversal(shear, work)
 
 
 if __name__ == "__main__":

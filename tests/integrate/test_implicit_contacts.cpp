@@ -175,7 +175,7 @@ TEST_CASE("implicit contacts: the scheme's velocities solve the implicit system,
     };
     sim.for_each_contact([&](const Pair& p, const PairGeometry& g, const Coulomb::State& s) {
         const ContactForce f0 = sim.contact_law().force(g, s);
-        const PairVector u = imposed_pair_velocity<3>(g) + pair_velocity_relative_to_flow<3>(sol.v, p.i, p.j);
+        const PairVector u = imposed_pair_velocity<3>(g, sim.box().direction()) + pair_velocity_relative_to_flow<3>(sol.v, p.i, p.j);
         const PairVector implicit = generalized(g, f0) - h * contact_stiffness_matrix(g, sim.contact_law().stiffness(g, s)) * u;
         add(f, p, implicit);
         add(f_state, p, generalized(g, f0));

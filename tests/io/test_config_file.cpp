@@ -94,10 +94,10 @@ TEST_CASE("checkpoint: round trip with contact states and malformed contacts", "
     CHECK_THROWS_WITH(parse_ck("lubdyn-config 1\n"), Contains("lubdyn-checkpoint"));
 }
 
-TEST_CASE("checkpoint: the run's clock and parameters read back; formats 1 and 2 are still read", "[io]") {
+TEST_CASE("checkpoint: the run's clock and parameters read back; formats 1 to 3 are still read", "[io]") {
     io::CheckpointRecord c{io::to_record(init::random_bidisperse<3>({.n = 30, .phi = 0.4, .seed = 4})), {}};
     c.clock = io::ClockRecord{.time = 1.0 / 3.0, .steps = 12345, .last_dt = 2.0 / 7.0 * 1e-4, .solved_dt = 1e-4 / 3.0,
-                              .offset = 0.1 + 0.2};
+                              .offset = 0.1 + 0.2, .accumulated_strain = 7.0 / 3.0, .direction = -1};
     c.parameters = {{"kn", "100000"}, {"integrator", "implicit"}};
     std::stringstream text;
     io::write_checkpoint(text, c);
@@ -108,6 +108,8 @@ TEST_CASE("checkpoint: the run's clock and parameters read back; formats 1 and 2
     CHECK(back.clock->last_dt == c.clock->last_dt);
     CHECK(back.clock->solved_dt == c.clock->solved_dt);
     CHECK(back.clock->offset == c.clock->offset);
+    CHECK(back.clock->accumulated_strain == c.clock->accumulated_strain);
+    CHECK(back.clock->direction == -1);
     CHECK(back.parameters == c.parameters);
     auto parse_ck = [](const std::string& s) {
         std::istringstream in(s);
@@ -124,7 +126,14 @@ TEST_CASE("checkpoint: the run's clock and parameters read back; formats 1 and 2
     CHECK_THROWS_WITH(parse_ck(clock + "parameters 1\nmu\n" + body), Contains("name value"));
     CHECK_THROWS_WITH(parse_ck("lubdyn-checkpoint 2\ntime -1\nsteps 1\nlast_dt 0\nsolved_dt 0\noffset 0\nparameters 0\n" + body),
                       Contains(">= 0"));
-    CHECK_THROWS_WITH(parse_ck("lubdyn-checkpoint 4\n"), Contains("version '4'") && Contains("1 to 3"));
+    CHECK_THROWS_WITH(parse_ck("lubdyn-checkpoint 5\n"), Contains("version '5'") && Contains("1 to 4"));
+    // Before format 4 the flow never reversed: no accumulated strain of its own, direction 1.
+    const auto v3 = parse_ck("lubdyn-checkpoint 3\ntime 1\nsteps 10\nlast_dt 1e-4\nsolved_dt 1e-4\noffset 0\nparameters 0\n" +
+                             body + "series 0\n");
+    CHECK((!v3.clock->accumulated_strain && v3.clock->direction == 1));
+    CHECK_THROWS_WITH(parse_ck("lubdyn-checkpoint 4\ntime 1\nsteps 10\nlast_dt 1e-4\nsolved_dt 1e-4\noffset 0\nstrain 0\n"
+                               "direction 0\nparameters 0\n" + body + "series 0\n"),
+                      Contains("1 or -1"));
     CHECK_THROWS_WITH(parse_ck(clock + "parameters 0\n" + body.substr(0, body.size() - 11) + "contacts 2\n0 1 0 0 0\n0 1 0 0 0\n"),
                       Contains("without repeats"));
     io::CheckpointRecord spaced = c;

@@ -101,7 +101,8 @@ def test_the_averages_are_the_summarys_means(tmp_path):
     for name, m in means.items():
         assert averages[name]["batches"] == m["batches"] > 0
         for key in ("mean", "error"):
-            assert averages[name][key] == (math.nan if m[key] is None else m[key]) or m[key] is None
+            got = averages[name][key]
+            assert math.isnan(got) if m[key] is None else got == m[key]
     assert averages["eta_r"]["mean"] > 1 and 0 < averages["sliding_fraction"]["mean"] < 1
 
 
@@ -136,6 +137,12 @@ def test_bad_options_raise_python_errors_naming_them(tmp_path):
     assert "--critical-load" in lubdyn.ShearRun.__doc__
     with pytest.raises(ValueError, match="rate"):
         lubdyn.ShearRun(rate=2.0, out=tmp_path)
+    with pytest.raises(TypeError, match="takes a value"):
+        lubdyn.ShearRun(mu=True, out=tmp_path)
+    with pytest.raises(TypeError, match="is a flag"):
+        lubdyn.ShearRun(quiet=1, out=tmp_path)
+    assert lubdyn._arguments(dict(quiet=np.bool_(True), phi=np.float64(0.56), reverse_at=[1, 2.5])) == [
+        "--quiet", "--phi", "0.56", "--reverse-at", "1", "2.5"]
     with pytest.raises(RuntimeError, match="nope.conf"):
         lubdyn.ShearRun(config=tmp_path / "nope.conf", out=tmp_path)
     run = lubdyn.ShearRun(out=tmp_path, **SMALL)
@@ -145,16 +152,23 @@ def test_bad_options_raise_python_errors_naming_them(tmp_path):
 
 
 def test_ctrl_c_stops_after_the_current_step_with_the_state_intact(tmp_path):
-    run = lubdyn.ShearRun(out=tmp_path, **dict(SMALL, strain=5.0))
+    run = lubdyn.ShearRun(out=tmp_path, **dict(SMALL, strain=5.0, every=0.001))
+    called = []
     timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        run.run()
+        run.run(callback=lambda r: called.append(r.strain))
     timer.join()
     assert 0 < run.strain < 5.0 and not run.finished
+    # The callback ran after each row up to the interrupt (which may fall inside a callback).
+    assert called and set(called) <= set(run.rows[:, 0]) and run.rows[-1, 0] - called[-1] <= 1.5e-3
     steps = run.steps
     run.step()  # the run goes on
     assert run.steps == steps + 1
+    rows_before = len(run.rows)
+    called.clear()
+    run.run(until=run.strain + 0.01, callback=lambda r: called.append(r.strain))
+    assert called == list(run.rows[rows_before:, 0])  # a callback for every row written
     run.finish()
     assert "stopped at strain" in (tmp_path / "summary.json").read_text()
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <lubdyn/core/error.hpp>
+#include <lubdyn/core/flow.hpp>
 #include <lubdyn/core/types.hpp>
 
 #include <cmath>
@@ -18,6 +19,10 @@ namespace lubdyn {
 /// offset γ L_y (kept modulo L_x) in x and moves faster by γ̇ L_y. The affine flow is
 /// u∞ = (y − L_y/2) e_x, zero at the box centre. For `D == 2` the box is the x–y plane of a
 /// monolayer: L_z is 0 and z is neither wrapped nor periodic.
+///
+/// The flow may reverse (`reverse`): its direction s = ±1 multiplies u∞, E∞ and Ω∞, and the
+/// offset follows the signed strain γ_s = ∫ s dγ, while `strain` stays the accumulated strain
+/// ∫ |dγ|, the clock of a run. Until a reversal the two are one.
 template <int D>
     requires SpatialDimension<D>
 class LeesEdwardsBox {
@@ -41,16 +46,35 @@ public:
     double volume() const {
         return D == 3 ? lengths_.x() * lengths_.y() * lengths_.z() : lengths_.x() * lengths_.y();
     }
-    /// \brief Accumulated strain γ.
+    /// \brief Accumulated strain γ = ∫ |dγ|, which only grows.
     double strain() const { return strain_; }
-    /// \brief x-shift of the image above the box, γ L_y modulo L_x, in [0, L_x).
+    /// \brief Signed strain γ_s = ∫ s dγ, which sets the offset.
+    double signed_strain() const { return signed_strain_; }
+    /// \brief The flow's direction s: +1 for u∞ = γ̇ y e_x, −1 reversed.
+    int direction() const { return direction_; }
+    /// \brief x-shift of the image above the box, γ_s L_y modulo L_x, in [0, L_x).
     double offset() const { return offset_; }
 
-    /// \brief Sets the strain and recomputes the offset from it.
+    /// \brief Sets the strain (accumulated and signed alike, the flow forward) and recomputes
+    /// the offset from it.
     void set_strain(double strain) {
         require_parameter(std::isfinite(strain), "strain", strain, "a finite value");
-        strain_ = strain;
+        strain_ = signed_strain_ = strain;
+        direction_ = 1;
         offset_ = reduce_offset(std::fmod(strain * lengths_.y(), lengths_.x()));
+    }
+
+    /// \brief Reverses the flow: from here on the signed strain runs the other way.
+    void reverse() { direction_ = -direction_; }
+
+    /// \brief Sets the accumulated strain and the direction of a restart whose signed strain
+    /// (the configuration's) is set already.
+    /// \throws InvalidParameter for a non-finite strain or a direction other than ±1.
+    void restore_flow(double accumulated_strain, int direction) {
+        require_parameter(std::isfinite(accumulated_strain), "accumulated strain", accumulated_strain, "a finite value");
+        require_parameter(direction == 1 || direction == -1, "direction", direction, "1 or -1");
+        strain_ = accumulated_strain;
+        direction_ = direction;
     }
 
     /// \brief Sets the offset as a run that advanced its strain step by step has it (for an
@@ -60,18 +84,20 @@ public:
     void restore_offset(double offset) {
         require_parameter(std::isfinite(offset) && offset >= 0.0 && offset < lengths_.x(), "offset", offset,
                           "in [0, L_x)");
-        const double from_strain = reduce_offset(std::fmod(strain_ * lengths_.y(), lengths_.x()));
+        const double from_strain = reduce_offset(std::fmod(signed_strain_ * lengths_.y(), lengths_.x()));
         const double apart = std::abs(offset - from_strain);
         require_parameter(std::min(apart, lengths_.x() - apart) <= 1e-6 * lengths_.x(), "offset", offset,
-                          "within 1e-6 L_x of strain × L_y mod L_x");
+                          "within 1e-6 L_x of signed strain × L_y mod L_x");
         offset_ = offset;
     }
 
-    /// \brief Adds a strain increment; the offset is advanced incrementally so that it stays
-    /// accurate at large strains.
+    /// \brief Adds a strain increment dγ ≥ 0 in the flow's direction; the offset is advanced
+    /// incrementally so that it stays accurate at large strains.
     void advance_strain(double dstrain) {
+        const double signed_step = direction_ * dstrain;
         strain_ += dstrain;
-        offset_ = reduce_offset(std::fmod(offset_ + dstrain * lengths_.y(), lengths_.x()));
+        signed_strain_ += signed_step;
+        offset_ = reduce_offset(std::fmod(offset_ + signed_step * lengths_.y(), lengths_.x()));
     }
 
     /// \brief Maps a position into the primary box; crossing y shifts x by the offset.
@@ -104,14 +130,16 @@ public:
     /// \brief Separation r_j − r_i of the nearest image of j as seen from i.
     Vec3 separation(const Vec3& ri, const Vec3& rj) const { return minimum_image(rj - ri); }
 
-    /// \brief Affine velocity u∞(r) = (y − L_y/2) e_x of a point in the primary box (units aγ̇).
-    Vec3 affine_velocity(const Vec3& r) const { return {r.y() - 0.5 * lengths_.y(), 0.0, 0.0}; }
+    /// \brief Affine velocity u∞(r) = s (y − L_y/2) e_x of a point in the primary box (units aγ̇).
+    Vec3 affine_velocity(const Vec3& r) const { return {direction_ * (r.y() - 0.5 * lengths_.y()), 0.0, 0.0}; }
 
     /// \brief u∞ at the image of j minus u∞ at i for their separation r_ij (from
-    /// `separation`): γ̇ r_y e_x, whichever boundary the image lies across.
-    static Vec3 affine_velocity_difference(const Vec3& separation) {
-        return {separation.y(), 0.0, 0.0};
-    }
+    /// `separation`): s γ̇ r_y e_x, whichever boundary the image lies across.
+    Vec3 affine_velocity_difference(const Vec3& separation) const { return {direction_ * separation.y(), 0.0, 0.0}; }
+
+    /// \brief The imposed rate of strain s E∞ and fluid angular velocity s Ω∞ (units γ̇).
+    Mat3 rate_of_strain() const { return static_cast<double>(direction_) * shear_rate_of_strain(); }
+    Vec3 angular_velocity() const { return static_cast<double>(direction_) * shear_angular_velocity(); }
 
 private:
     double reduce_offset(double offset) const {
@@ -120,7 +148,8 @@ private:
     }
 
     Vec3 lengths_;
-    double strain_ = 0.0;
+    double strain_ = 0.0, signed_strain_ = 0.0;
+    int direction_ = 1;
     double offset_ = 0.0;
 };
 

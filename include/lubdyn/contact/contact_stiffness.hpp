@@ -55,12 +55,13 @@ inline PairMatrix contact_stiffness_matrix(const PairGeometry& g, const ContactS
 }
 
 /// \brief The imposed flow's rigid-body motion of a pair, relative to u∞(r_i) (K_C ignores a
-/// common translation): γ̇ r_y e_x for j through the nearest image, and Ω∞ on both.
+/// common translation): s γ̇ r_y e_x for j through the nearest image, and s Ω∞ on both, for the
+/// flow's direction s = ±1 (`LeesEdwardsBox::direction`).
 template <int D>
-PairVector imposed_pair_velocity(const PairGeometry& g) {
-    const Vec3 omega = shear_angular_velocity();
+PairVector imposed_pair_velocity(const PairGeometry& g, int direction) {
+    const Vec3 omega = static_cast<double>(direction) * shear_angular_velocity();
     PairVector u;
-    u << Vec3::Zero(), omega, LeesEdwardsBox<D>::affine_velocity_difference(g.r), omega;
+    u << Vec3::Zero(), omega, Vec3(direction * g.r.y(), 0.0, 0.0), omega;
     return u;
 }
 

@@ -22,12 +22,12 @@ struct PredictorCorrector : ExplicitSprings {
         sys.advance(out.state, motion, 0.5 * dt, start.contacts);
         auto mid = sys.motion(out.state, sys.solve(out.state, 0.0, at_start.rate));
         // Move from x₀ with the mid-point velocities; the affine part is u∞ at the unwrapped
-        // mid-point, u∞(x₀) + (y½ − y₀) e_x.
+        // mid-point, u∞(x₀) + s (y½ − y₀) e_x for the flow's direction s.
         const auto& box = start.config.box;
         for (std::size_t k = 0; k < mid.velocity.size(); ++k) {
             const Vec3 v_mid = mid.velocity[k] - box.affine_velocity(out.state.config.particles.position[k]);
             mid.velocity[k] = box.affine_velocity(start.config.particles.position[k]) +
-                              Vec3(0.5 * dt * motion.velocity[k].y(), 0.0, 0.0) + v_mid;
+                              Vec3(box.direction() * (0.5 * dt * motion.velocity[k].y()), 0.0, 0.0) + v_mid;
         }
         out.state = start;
         sys.advance(out.state, mid, dt, start.contacts, &motion);

@@ -57,7 +57,7 @@ void write_file(const std::filesystem::path& path, const std::string& text);
 /// \brief A record of a configuration.
 template <int D>
 ConfigRecord to_record(const Configuration<D>& config) {
-    return {config.box.lengths(), config.box.strain(), config.particles};
+    return {config.box.lengths(), config.box.signed_strain(), config.particles};
 }
 
 /// \brief One contact's state in a checkpoint: the pair and its tangential stretch ξ_t (a).
@@ -67,14 +67,17 @@ struct ContactRecord {
 };
 
 /// \brief Where a run stood: its time (1/γ̇), steps taken, the last Δt, the step h its
-/// current velocities were solved for (linearly implicit springs), and the Lees–Edwards image
-/// offset (units a) as the run advanced it.
+/// current velocities were solved for (linearly implicit springs), the Lees–Edwards image
+/// offset (units a) as the run advanced it, the accumulated strain (the configuration's strain
+/// is the signed one; none before format 4: the two are one) and the flow's direction.
 struct ClockRecord {
     double time = 0.0;
     std::uint64_t steps = 0;
     double last_dt = 0.0;
     double solved_dt = 0.0;
     double offset = 0.0;
+    std::optional<double> accumulated_strain = {};
+    int direction = 1;
 };
 
 /// \brief A parameter of the run that wrote a checkpoint, as text (`name value`).
@@ -89,20 +92,23 @@ struct SeriesRecord {
     std::vector<double> values;
 };
 
-/// \brief Everything an exact restart needs. Format `lubdyn-checkpoint 3`:
+/// \brief Everything an exact restart needs. Format `lubdyn-checkpoint 4`:
 ///
-///     lubdyn-checkpoint 3
+///     lubdyn-checkpoint 4
 ///     time t
 ///     steps n
 ///     last_dt dt
 ///     solved_dt h
 ///     offset x              (Lees–Edwards image offset, units a)
+///     strain g              (accumulated strain; the configuration's strain is the signed one)
+///     direction s           (the flow's, 1 or -1)
 ///     parameters K          then K lines `name value` (no spaces in either)
 ///     box, strain, particles as in the configuration format
 ///     contacts M            then M lines `i j xi_x xi_y xi_z`, sorted by (i, j)
 ///     series S              then S times a line `name count` and (count > 0) a line of `count` numbers
 ///
-/// Versions 1 (no clock, no parameters, no series) and 2 (no series) are still read.
+/// Versions 1 (no clock, no parameters, no series), 2 (no series) and 3 (no accumulated strain
+/// or direction: the flow never reversed) are still read.
 struct CheckpointRecord {
     ConfigRecord config;
     std::vector<ContactRecord> contacts;

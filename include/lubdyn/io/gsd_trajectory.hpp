@@ -112,7 +112,7 @@ public:
             if constexpr (D == 2) r.z() = 0.0;
             r.x() -= L.x() * std::floor((r.x() - tilt * r.y()) / L.x() + 0.5);
             const Vec3 u = box.affine_velocity(sim.positions()[i]) + translational_part<D>(v, i);
-            const Vec3 w = shear_angular_velocity() + angular_part<D>(v, i);
+            const Vec3 w = box.angular_velocity() + angular_part<D>(v, i);
             for (int c = 0; c < 3; ++c) {
                 position[3 * i + c] = static_cast<float>(r[c]);
                 velocity[3 * i + c] = static_cast<float>(u[c]);
@@ -167,7 +167,7 @@ public:
         }
 
         const StressComponents s = stress_of(sim);
-        const Rheology total = rheology(s.total(), D), reduced = rheology(s.reduced(), D);
+        const Rheology total = rheology(s.total(), D, box.direction()), reduced = rheology(s.reduced(), D, box.direction());
         f.write_scalar<double>("log/lubdyn/strain", sim.strain());
         f.write_scalar<double>("log/lubdyn/time", sim.time());
         f.write_scalar<double>("log/lubdyn/eta_r", total.eta_r);

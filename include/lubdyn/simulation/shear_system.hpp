@@ -203,6 +203,7 @@ public:
         // them again.
         const bool split = flow_.stress_controlled();
         Springs springs;
+        springs.direction = s.config.box.direction();
         std::vector<PairForceOn> pair_forces;
         {
             ScopedTimer t(contact_time_);
@@ -249,7 +250,7 @@ public:
             Eigen::VectorXd driven = split ? Eigen::VectorXd(u0 * forces) : Eigen::VectorXd(forces / flow_.imposed_rate());
             for (std::size_t c = 0; c < springs.tauK.size(); ++c) {
                 const Touching& t = springs.touching[c];
-                add_pair_vector(driven, pairs_.pairs()[t.k], -springs.tauK[c] * imposed_pair_velocity<D>(t.g));
+                add_pair_vector(driven, pairs_.pairs()[t.k], -springs.tauK[c] * imposed_pair_velocity<D>(t.g, springs.direction));
             }
             x.col(0) = solver_.strain_force() + driven;
             if (split) x.col(1) = forces;
@@ -310,10 +311,10 @@ public:
             m.max_speed = std::max(m.max_speed, u.norm());
         }
         if (contact_.has_tangential_spring()) {
-            const Vec3 omega_flow = shear_angular_velocity();
+            const Vec3 omega_flow = s.config.box.angular_velocity();
             for_each_touching(s, [&](std::size_t, const Pair& p, const PairGeometry& g) {
                 const Vec3 du = translational_part<D>(sol.v, p.j) - translational_part<D>(sol.v, p.i) +
-                                LeesEdwardsBox<D>::affine_velocity_difference(g.r);
+                                s.config.box.affine_velocity_difference(g.r);
                 const Vec3 v = sliding_velocity(g, du, omega_flow + angular_part<D>(sol.v, p.i),
                                                 omega_flow + angular_part<D>(sol.v, p.j));
                 m.slide.emplace_back(p, v);
@@ -422,6 +423,7 @@ private:
     struct Springs {
         std::vector<Touching> touching;
         std::vector<PairMatrix> tauK;
+        int direction = 1;  // the flow's, for the imposed motion the springs resist
     };
     // A pair force beside the contacts: the pair's geometry and the force on i (units F₀).
     struct PairForceOn {
@@ -464,7 +466,7 @@ private:
                                    PairVector& df) const {
         const Touching& t = springs.touching[c];
         const Pair& p = pairs_.pairs()[t.k];
-        df = -springs.tauK[c] * (imposed_pair_velocity<D>(t.g) + pair_velocity_relative_to_flow<D>(v, p.i, p.j));
+        df = -springs.tauK[c] * (imposed_pair_velocity<D>(t.g, springs.direction) + pair_velocity_relative_to_flow<D>(v, p.i, p.j));
         const Vec3 dfn = df.head<3>().dot(t.g.n) * t.g.n;
         const ContactForce f = scaled(t.f, scale);
         return {f.normal + dfn, f.tangential + df.head<3>() - dfn};

@@ -132,6 +132,11 @@ public:
     }
 
     double strain() const { return state_.config.box.strain(); }
+    /// \brief Signed strain ∫ s dγ, which sets the Lees–Edwards offset; `strain` until the flow
+    /// reverses.
+    double signed_strain() const { return state_.config.box.signed_strain(); }
+    /// \brief The flow's direction s = ±1 (`reverse`).
+    int direction() const { return state_.config.box.direction(); }
     /// \brief The shear rate of the current state: the imposed one, or under stress control the
     /// one that carries the imposed stress in the state (`model_solution`; units F₀/(6πη₀a²), 1
     /// without a force scale). The next step moves at `solution().rate`.
@@ -250,6 +255,17 @@ public:
     /// with a direct solver.
     void rebuild_neighbors() {
         system_.attach(state_);
+        solve(solution_.tau_time, 1.0);
+    }
+
+    /// \brief Reverses the flow (rate control): u∞, E∞ and Ω∞ change sign, the configuration and
+    /// contact states stay, and the velocities are solved again. The strain, the clock, goes on
+    /// growing; the signed strain turns back.
+    /// \throws InvalidParameter under stress control (a reversal of the stress is not one of the
+    /// rate).
+    void reverse() {
+        require_parameter(!system_.flow().stress_controlled(), "reversal", "under stress control", "rate control only");
+        state_.config.box.reverse();
         solve(solution_.tau_time, 1.0);
     }
 

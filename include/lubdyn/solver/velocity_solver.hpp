@@ -66,7 +66,7 @@ public:
     void assemble(const LeesEdwardsBox<D>& box, std::span<const Vec3> positions, std::span<const double> radii,
                   std::span<const Pair> pairs, Visit&& visit = {}) {
         ScopedTimer t(times_.assembly);
-        assemble_resistance(lub_, box, positions, radii, pairs, shear_rate_of_strain(), R_, strain_force_, visit, assembly_);
+        assemble_resistance(lub_, box, positions, radii, pairs, box.rate_of_strain(), R_, strain_force_, visit, assembly_);
         factorized_ = false;
     }
 

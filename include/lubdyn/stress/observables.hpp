@@ -31,10 +31,14 @@ inline double stress_rotation_angle(double n1_over_sigma) {
 /// is no larger than `rounding_level` times σ's largest entry is 0: such a denominator is zero
 /// to rounding (the tangential contact virial Σ r ⊗ F_t is traceless, F_t ⊥ r, and its Π comes
 /// out ~10⁻¹⁶ of its entries), and dividing by it would give ~10¹⁵.
-inline Rheology rheology(const Mat3& s, int dim = 3) {
+///
+/// `direction` is the flow's (`LeesEdwardsBox::direction`): the observables are those of the
+/// flow's own frame, so that with the flow reversed (−1), σ mirrored in x, η_r = −σ_xy is the
+/// viscosity σ_xy/(η₀γ̇) of the signed rate and θ_s is measured from the flow direction.
+inline Rheology rheology(const Mat3& s, int dim = 3, int direction = 1) {
     constexpr double rounding_level = 1e-12;
     Rheology r;
-    r.eta_r = 0.5 * (s(0, 1) + s(1, 0));
+    r.eta_r = direction * (0.5 * (s(0, 1) + s(1, 0)));
     r.N1 = s(0, 0) - s(1, 1);
     r.N2 = s(1, 1) - s(2, 2);
     r.N0 = 0.5 * (s(0, 0) + s(1, 1)) - s(2, 2);

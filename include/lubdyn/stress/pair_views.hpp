@@ -39,13 +39,14 @@ std::vector<PairNormalForce> pair_normal_forces(const Lubrication<M>& lub, const
                                                 std::span<const Vec3> positions, std::span<const double> radii,
                                                 std::span<const Pair> pairs, const Eigen::VectorXd& velocity,
                                                 ContactForceOf&& contact_force, PairForceOf&& pair_force = {}) {
-    const Mat3 E = shear_rate_of_strain();
+    const Mat3 E = box.rate_of_strain();
     const double scale = 6.0 * std::numbers::pi / box.volume();
     std::vector<PairNormalForce> out;
     auto add = [&](const Pair& p, const PairGeometry& g, const Vec3& f) {
         const double fbar = -f.dot(g.n);
         const double n1 = -scale * g.distance * fbar * (g.n.x() * g.n.x() - g.n.y() * g.n.y());
-        out.push_back({p, g.r, fbar, n1, compression_angle(g.n)});
+        // The angle in the flow's frame: mirrored in x while the flow is reversed.
+        out.push_back({p, g.r, fbar, n1, compression_angle(Vec3(box.direction() * g.n.x(), g.n.y(), g.n.z()))});
     };
     for_each_lubricated_pair(lub, box, positions, radii, pairs,
                              [&](std::size_t k, const PairGeometry& g, const PairLubrication<M>& op) {

@@ -92,7 +92,7 @@ void for_each_stress_term(const Lubrication<M>& lub, const LeesEdwardsBox<D>& bo
                           std::span<const double> radii, std::span<const Pair> pairs, const Eigen::VectorXd& v_hydro,
                           const Eigen::VectorXd& v_contact, ContactForceOf&& contact_force, PairForceOf&& pair_force,
                           F&& f) {
-    const Mat3 E = shear_rate_of_strain();
+    const Mat3 E = box.rate_of_strain();
     const Mat3 zero = Mat3::Zero();
     auto sym = [](const Vec3& a, const Vec3& b) -> Mat3 { return 0.5 * (a * b.transpose() + b * a.transpose()); };
     auto shared = [&](StressPart part, const Pair& p, const Mat3& virial) { f(part, p, 0.5 * virial, 0.5 * virial); };
@@ -146,7 +146,7 @@ StressComponents compute_stress(const Lubrication<M>& lub, const LeesEdwardsBox<
                          });
     const double scale = 6.0 * std::numbers::pi / box.volume();
     for (Mat3* part : parts) *part *= scale;
-    s.solvent = 2.0 * shear_rate_of_strain();
+    s.solvent = 2.0 * box.rate_of_strain();
     return s;
 }
 
@@ -199,7 +199,7 @@ template <int D, LubricationModel M, class Contacts, class PairForces>
 ShearStressSplit shear_stress_split(const Lubrication<M>& lub, const LeesEdwardsBox<D>& box, const Eigen::VectorXd& strain_force,
                                     double strain_stresslet, const Eigen::VectorXd& v_flow, const Eigen::VectorXd& v_forces,
                                     Contacts&& contacts, PairForces&& pair_forces) {
-    const Mat3 E = shear_rate_of_strain();
+    const Mat3 E = box.rate_of_strain();
     const Mat3 zero = Mat3::Zero();
     auto virial_xy = [](const Vec3& r, const Vec3& f) { return 0.5 * (r.x() * f.y() + r.y() * f.x()); };
     // (R_FE : E∞)·V over a contacting pair's particles: its share of −(R_FE : E∞)·V to take back.
