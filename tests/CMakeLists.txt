@@ -75,7 +75,7 @@ endif()
 if(TARGET lubdyn-shear)
   add_test(NAME shear_restart
            COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_restart.py $<TARGET_FILE:lubdyn-shear>
-                   ${CMAKE_CURRENT_BINARY_DIR}/shear_restart)
+                   ${CMAKE_CURRENT_BINARY_DIR}/shear_restart ${PROJECT_SOURCE_DIR}/scripts/reversal-transient)
 endif()
 
 if(TARGET lubdyn-shear)

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """ctest: nothing is lost, and a restart continues exactly.
 
-    check_restart.py LUBDYN_SHEAR WORK
+    check_restart.py LUBDYN_SHEAR WORK [REVERSAL_TRANSIENT]
 
 - A run stopped at strain 0.05 and resumed from its checkpoint writes the same rheology.csv
   rows, byte for byte, as the run that went on to 0.1 (direct solver; Euler, the mid-point
@@ -178,7 +178,7 @@ def signals(shear, work):
         print(f"check_restart: {sig.name} -> exit {code}, {status}, resumed")
 
 
-def reversal(shear, work):
+def reversal(shear, work, transient=None):
     """--reverse-every: the rows carry the signed strain and the direction, the signed strain turns
     back at each reversal, and a run stopped at a reversal strain and continued with --append
     writes the uninterrupted run's rows byte for byte (the row there is the state before the
@@ -201,6 +201,10 @@ def reversal(shear, work):
     r = run(shear, SCENE + ["--reverse-at", "0.03", "--strain", "0.05", "--out", os.path.join(work, "off_grid")] + EVERY)
     if r.returncode == 0 or "reverse-at" not in r.stderr or "multiple of --every" not in r.stderr:
         fail(f"a reversal off the output grid was not refused: {r.returncode} {r.stderr}")
+    if transient:  # scripts/reversal-transient finds the two reversals and draws them
+        r = subprocess.run([transient, os.path.join(work, "reversal.png"), whole], capture_output=True, text=True)
+        if r.returncode != 0 or not r.stdout.startswith("2 reversals") or not os.path.getsize(os.path.join(work, "reversal.png")):
+            fail(f"reversal-transient: {r.returncode} {r.stdout} {r.stderr}")
     print("check_restart: reversal: signed strain and direction in the rows; a resumed run at a reversal continues "
           "byte for byte")
 
@@ -214,7 +218,7 @@ def main():
     unwritable(shear, work)
     write_error(shear, work)
     signals(shear, work)
-    reversal(shear, work)
+    reversal(shear, work, sys.argv[3] if len(sys.argv) > 3 else None)
 
 
 if __name__ == "__main__":

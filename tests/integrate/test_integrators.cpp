@@ -5,20 +5,13 @@
 
 #include <catch2/catch.hpp>
 
+#include "../support/passing_pair.hpp"
 #include "../support/restart.hpp"
 
 using namespace lubdyn;
+using lubdyn::test::passing_pair;
 
 namespace {
-
-// Two spheres passing each other in shear, squeeze lubrication in range throughout (ξ_max
-// large, so the interaction never switches on or off) and no contact: a smooth problem.
-Configuration<3> passing_pair() {
-    Configuration<3> c{LeesEdwardsBox<3>(Vec3(30, 30, 30)), {}};
-    c.particles.position = {Vec3(16.5, 14.2, 15), Vec3(13.5, 15.8, 15.3)};
-    c.particles.radius = {1.0, 1.4};
-    return c;
-}
 
 template <class Scheme>
 Vec3 final_separation(double dt) {

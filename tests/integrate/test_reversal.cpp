@@ -8,18 +8,12 @@
 
 #include <catch2/catch.hpp>
 
+#include "../support/passing_pair.hpp"
+
 using namespace lubdyn;
+using lubdyn::test::passing_pair;
 
 namespace {
-
-// Two spheres passing each other, squeeze lubrication in range throughout and no contact:
-// Stokes flow without contacts, so reversible.
-Configuration<3> passing_pair() {
-    Configuration<3> c{LeesEdwardsBox<3>(Vec3(30, 30, 30)), {}};
-    c.particles.position = {Vec3(16.5, 14.2, 15), Vec3(13.5, 15.8, 15.3)};
-    c.particles.radius = {1.0, 1.4};
-    return c;
-}
 
 // Shears 1 strain forward and 1 back; returns how far the pair's separation is from its start.
 template <class Scheme>
