@@ -199,3 +199,14 @@ def test_the_flow_curve_example_runs_and_draws(tmp_path):
     assert [float(t[0]) for t in table] == [0.03, 3.0]
     assert float(table[1][4]) > float(table[0][4])  # eta_r: thicker at the higher rate
     assert (tmp_path / "flow_curve.png").stat().st_size > 0
+
+
+def test_a_reversal_from_python(tmp_path):
+    run = lubdyn.ShearRun(out=tmp_path, **dict(SMALL, every=0.005, reverse_at=[0.01]))
+    run.run()
+    columns = run.columns()
+    assert columns[-2:] == ["signed_strain", "direction"] and run.rows.shape[1] == len(columns)
+    signed, direction = run.rows[:, -2], run.rows[:, -1]
+    np.testing.assert_allclose(signed, [0, 0.005, 0.01, 0.005, 0], atol=1e-12)
+    assert list(direction) == [1, 1, 1, -1, -1]
+    assert (tmp_path / "rheology.csv").read_text().splitlines()[0].split(",") == columns
