@@ -699,8 +699,11 @@ std::unique_ptr<Run> make_run_of(const Params& p) {
         note_wrapped_positions(start.config, source);
         auto config = io::from_record<D>(std::move(start.config), source);
         if (const auto& c = start.clock) {
-            config.box.restore_flow(c->accumulated_strain.value_or(config.box.strain()), c->direction);
+            config.box.restore_flow(start.accumulated_strain(), c->direction);
             config.box.restore_offset(c->offset);
+        } else {
+            // A configuration has no clock or direction: the flow goes forward, its clock from |γ_s|.
+            config.box.restore_flow(std::abs(config.box.signed_strain()), 1);
         }
         const SimulationOptions options{.skin = p.skin, .flow = flow, .threads = p.threads};
         using Sim = decltype(Simulation(std::move(config), lub, contact, scheme, control, SelectedSolver(solver_options(p)),

@@ -114,9 +114,9 @@ Report run_task(const Sweep& s, const Task& t, const std::filesystem::path& shea
         const auto checkpoint = folder / "checkpoint.lubdyn";
         double resumed_at = 0.0;
         if (std::filesystem::exists(checkpoint) && std::filesystem::exists(folder / "rheology.csv")) {
-            // The configuration's accumulated strain (not the clock's time: with a force scale the
-            // time is in 6πη₀a²/F₀ and the strain is the rate times it).
-            resumed_at = lubdyn::io::read_checkpoint(checkpoint).config.strain;
+            // The accumulated strain (not the clock's time: with a force scale the time is in
+            // 6πη₀a²/F₀ and the strain is the rate times it; nor the signed strain of a reversed flow).
+            resumed_at = lubdyn::io::read_checkpoint(checkpoint).accumulated_strain();
             const double left = t.params.strain - resumed_at;
             if (left <= 1e-9 * std::max(1.0, t.params.strain)) {
                 lubdyn::io::write_file(folder / "task.status", "completed\n");
@@ -166,7 +166,7 @@ Report run_task(const Sweep& s, const Task& t, const std::filesystem::path& shea
             return finish(Outcome::completed, resumed_at > 0 ? "resumed at strain " + std::to_string(resumed_at) : "");
         }
         if ((code == 130 || code == 143) && WIFEXITED(status)) {
-            const std::string at = "interrupted at strain " + std::to_string(lubdyn::io::read_checkpoint(checkpoint).config.strain);
+            const std::string at = "interrupted at strain " + std::to_string(lubdyn::io::read_checkpoint(checkpoint).accumulated_strain());
             lubdyn::io::write_file(folder / "task.status", at + "\n");
             return finish(Outcome::interrupted, at);
         }

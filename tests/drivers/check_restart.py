@@ -198,6 +198,33 @@ def reversal(shear, work, transient=None):
         fail(f"reversal: signed strains {signed}, directions {[t['direction'] for t in table]}")
     if [round(t["strain"], 9) for t in table] != [0.0, 0.025, 0.05, 0.075, 0.1, 0.125] or not all(t["rate"] == 1 for t in table):
         fail("reversal: the accumulated strain or the rate is not the clock's")
+    # Stopped mid-way through a reversed leg (direction -1, signed strain 0.05 at strain 0.1), the
+    # format-4 checkpoint's clock and direction carry the run on.
+    knobs = ["--integrator", "implicit", "--solver", "direct", "--reverse-every", "0.075"] + EVERY
+    leg_whole, leg_part = (os.path.join(work, f"reversed_leg_{k}") for k in ("whole", "part"))
+    run(shear, SCENE + knobs + ["--strain", "0.125", "--out", leg_whole], check=True)
+    run(shear, SCENE + knobs + ["--strain", "0.1", "--out", leg_part], check=True)
+    with open(os.path.join(leg_part, "checkpoint.lubdyn")) as f:
+        text = f.read()
+    if "\ndirection -1\n" not in text or "\nstrain 0.1" not in text:
+        fail("reversal: the checkpoint mid-way through a reversed leg lacks its direction or accumulated strain")
+    r = run(shear, ["--checkpoint", os.path.join(leg_part, "checkpoint.lubdyn"), "--append", "--strain", "0.025", "--quiet",
+                    "--out", leg_part] + knobs)
+    if r.returncode != 0 or rows(leg_part) != rows(leg_whole):
+        fail(f"reversal: resumed mid-way through a reversed leg, the rows differ ({r.returncode} {r.stderr})")
+    # A reversed state's final.conf holds a negative signed strain: a run from it goes forward from |strain|.
+    backward = os.path.join(work, "backward")
+    run(shear, SCENE + EVERY + ["--reverse-at", "0.025", "--strain", "0.1", "--out", backward], check=True)
+    r = run(shear, SCENE + EVERY + ["--config", os.path.join(backward, "final.conf"), "--strain", "0.05",
+                                    "--out", os.path.join(work, "from_backward")])
+    first = rows(os.path.join(work, "from_backward"))[1].split(",")
+    if r.returncode != 0 or abs(float(first[0]) - 0.05) > 1e-12:
+        fail(f"reversal: a run from a reversed final.conf: {r.returncode} {r.stderr} first row at {first[0]}")
+    # Stress control cannot continue a reversed flow, even forced.
+    r = run(shear, ["--checkpoint", os.path.join(backward, "checkpoint.lubdyn"), "--critical-load", "1", "--stress", "1",
+                    "--force", "--strain", "0.01", "--quiet", "--out", os.path.join(work, "stress_reversed")])
+    if r.returncode == 0 or "direction" not in r.stderr:
+        fail(f"reversal: stress control continued a reversed flow: {r.returncode} {r.stderr}")
     r = run(shear, SCENE + ["--reverse-at", "0.03", "--strain", "0.05", "--out", os.path.join(work, "off_grid")] + EVERY)
     if r.returncode == 0 or "reverse-at" not in r.stderr or "multiple of --every" not in r.stderr:
         fail(f"a reversal off the output grid was not refused: {r.returncode} {r.stderr}")

@@ -78,14 +78,19 @@ TEST_CASE("reversal: a reversed frictional run is the mirror image of the forwar
     CHECK(a.direction() == -1);
     auto flow_frame = [](const auto& sim) { return rheology(stress_of(sim).total(), 3, sim.direction()); };
     // At once: the same configuration under the reversed flow is the mirrored state's.
+    INFO("strain " << a.strain());
     CHECK(flow_frame(a).eta_r == Approx(flow_frame(b).eta_r).epsilon(1e-9));
     CHECK(flow_frame(a).N1 == Approx(flow_frame(b).N1).epsilon(1e-9));
     const double a0 = a.strain(), b0 = b.strain();  // b's clock starts at its signed strain
-    for (int k = 0; k < 30; ++k) {
+    const std::size_t builds_a = a.neighbor_builds(), builds_b = b.neighbor_builds();
+    for (int k = 0; k < 60; ++k) {
         a.step();
         b.step();
     }
     CHECK(a.strain() - a0 == Approx(b.strain() - b0).epsilon(1e-12));
+    // The neighbour list's skin check follows the net affine map: as many rebuilds either way.
+    CHECK(a.neighbor_builds() - builds_a == b.neighbor_builds() - builds_b);
+    CHECK(b.neighbor_builds() > builds_b);
     CHECK(a.signed_strain() == Approx(-b.signed_strain()).epsilon(1e-12));
     const Configuration<3> back = mirrored(b.configuration());
     double worst = 0.0;

@@ -116,6 +116,11 @@ struct CheckpointRecord {
     std::vector<ParameterRecord> parameters = {};
     std::vector<SeriesRecord> series = {};
 
+    /// \brief The run's clock, the accumulated strain (the configuration's strain is the signed one).
+    double accumulated_strain() const {
+        return clock && clock->accumulated_strain ? *clock->accumulated_strain : config.strain;
+    }
+
     /// \brief The series of that name, or nullptr.
     const SeriesRecord* find_series(const std::string& name) const {
         for (const auto& s : series) {

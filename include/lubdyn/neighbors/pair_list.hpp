@@ -71,14 +71,14 @@ public:
             first = last;
         }
         reference_.assign(positions.begin(), positions.end());
-        reference_strain_ = box.strain();
+        reference_strain_ = box.signed_strain();
         ++builds_;
     }
 
     /// \brief Whether motion since the last build may have brought a new pair into range.
     bool needs_rebuild(const LeesEdwardsBox<D>& box, std::span<const Vec3> positions) const {
         if (reference_.size() != positions.size()) return true;
-        const double dgamma = box.strain() - reference_strain_;
+        const double dgamma = box.signed_strain() - reference_strain_;  // the net affine map's, also through reversals
         const double dstrain = std::abs(dgamma);
         double max_nonaffine2 = 0.0;
         for (std::size_t p = 0; p < positions.size(); ++p) {

@@ -72,6 +72,9 @@ public:
                S solver = S{}, SimulationOptions options = {}, P pair_force = {})
         : system_(lubrication, contact, std::move(solver), options, pair_force), scheme_(validated(scheme)),
           control_(validated(control)), state_(system_.prepare(std::move(config))) {
+        // The stress-control split takes the strain's stresslets of the forward flow.
+        require_parameter(!(options.flow.stress_controlled() && state_.config.box.direction() < 0), "direction",
+                          state_.config.box.direction(), "1 under stress control (a reversed flow is rate-controlled)");
         // Under stress control the first step is planned at rate 1; the next follow the rate.
         solve(Scheme::first_tau(control_), options.flow.stress_controlled() ? 1.0 : options.flow.imposed_rate());
     }
