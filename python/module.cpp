@@ -215,8 +215,6 @@ public:
         return d;
     }
 
-    const shear::Run& run_state() const { return state(); }
-    void write_frame(lubdyn::io::GsdTrajectory& t) { state().write_frame(t); }
 
 private:
     // Marks the run as stepping, so that another thread's reads are refused instead of racing.
@@ -294,32 +292,32 @@ PYBIND11_MODULE(_lubdyn, m) {
         .def("step", &PyShearRun::step)
         .def("run", &PyShearRun::run, py::arg("until") = py::none(), py::arg("callback") = py::none())
         .def("finish", &PyShearRun::finish, py::arg("status") = py::none())
-        .def_property_readonly("done", [](const PyShearRun& r) { return r.run_state().done(); })
-        .def_property_readonly("finished", [](const PyShearRun& r) { return r.run_state().finished(); })
-        .def_property_readonly("strain", [](const PyShearRun& r) { return r.run_state().strain(); })
-        .def_property_readonly("target_strain", [](const PyShearRun& r) { return r.run_state().target_strain(); })
-        .def_property_readonly("time", [](const PyShearRun& r) { return r.run_state().time(); })
-        .def_property_readonly("steps", [](const PyShearRun& r) { return r.run_state().steps(); })
-        .def_property_readonly("dim", [](const PyShearRun& r) { return r.run_state().params().dim; })
-        .def_property_readonly("n", [](const PyShearRun& r) { return r.run_state().positions().size(); })
+        .def_property_readonly("done", [](const PyShearRun& r) { return r.state().done(); })
+        .def_property_readonly("finished", [](const PyShearRun& r) { return r.state().finished(); })
+        .def_property_readonly("strain", [](const PyShearRun& r) { return r.state().strain(); })
+        .def_property_readonly("target_strain", [](const PyShearRun& r) { return r.state().target_strain(); })
+        .def_property_readonly("time", [](const PyShearRun& r) { return r.state().time(); })
+        .def_property_readonly("steps", [](const PyShearRun& r) { return r.state().steps(); })
+        .def_property_readonly("dim", [](const PyShearRun& r) { return r.state().params().dim; })
+        .def_property_readonly("n", [](const PyShearRun& r) { return r.state().positions().size(); })
         .def_property_readonly("box_lengths", [](const PyShearRun& r) {
-            const auto l = r.run_state().box_lengths();
+            const auto l = r.state().box_lengths();
             return py::make_tuple(l[0], l[1], l[2]);
         })
-        .def_property_readonly("box_offset", [](const PyShearRun& r) { return r.run_state().box_offset(); })
+        .def_property_readonly("box_offset", [](const PyShearRun& r) { return r.state().box_offset(); })
         .def_property_readonly("positions", &PyShearRun::positions)
         .def_property_readonly("radii", &PyShearRun::radii)
         .def_property_readonly("velocities", [](PyShearRun& r) { return r.velocity_part(false); })
         .def_property_readonly("angular_velocities", [](PyShearRun& r) { return r.velocity_part(true); })
         .def_property_readonly("options", &PyShearRun::options)
         .def_property_readonly("rows", &PyShearRun::rows)
-        .def("columns", [](const PyShearRun& r) { return r.run_state().row_names(); })
+        .def("columns", [](const PyShearRun& r) { return r.state().row_names(); })
         .def("contacts", &PyShearRun::contacts)
         .def("particle_stresses", &PyShearRun::particle_stresses)
         .def("rheology", &PyShearRun::rheology)
         .def("averages", &PyShearRun::averages)
-        .def("write_checkpoint", [](const PyShearRun& r, const std::filesystem::path& p) { r.run_state().write_checkpoint(p); })
-        .def("write_config", [](const PyShearRun& r, const std::filesystem::path& p) { r.run_state().write_config(p); });
+        .def("write_checkpoint", [](const PyShearRun& r, const std::filesystem::path& p) { r.state().write_checkpoint(p); })
+        .def("write_config", [](const PyShearRun& r, const std::filesystem::path& p) { r.state().write_config(p); });
 
     py::class_<lubdyn::io::GsdTrajectory>(m, "_Trajectory")
         .def(py::init([](const std::filesystem::path& path, bool append) {
@@ -329,7 +327,7 @@ PYBIND11_MODULE(_lubdyn, m) {
              }),
              py::arg("path"), py::arg("append"))
         .def_property_readonly("frames", &lubdyn::io::GsdTrajectory::frames)
-        .def("write", [](lubdyn::io::GsdTrajectory& t, PyShearRun& r) { r.write_frame(t); }, py::arg("run"));
+        .def("write", [](lubdyn::io::GsdTrajectory& t, const PyShearRun& r) { r.state().write_frame(t); }, py::arg("run"));
 
     m.def("read_config", &read_config, py::arg("path"));
     m.def("_help", [] {  // lubdyn-shear --help: every option with its default and unit

@@ -342,9 +342,7 @@ public:
         if (reversal_due() && !(std::abs(reversed_at_ - sim_.strain()) <= tolerance_)) {
             sim_.reverse();
             reversed_at_ = sim_.strain();
-            ++state_id_;
-            now_ = state_values(sim_);
-            if (in_window() || p_.pair_snapshots) pairs_now_ = lubdyn::pair_normal_forces_of(sim_);
+            measure_state();
         }
         const double stop = std::min(next_output_ * p_.every, target_);
         sim_.step(stop - sim_.strain());
@@ -376,9 +374,7 @@ public:
         if (!at_output) return false;
         // The state from here on is what the checkpoint restores (fresh pair list, solve).
         sim_.rebuild_neighbors();
-        ++state_id_;
-        now_ = state_values(sim_);
-        if (in_window() || p_.pair_snapshots) pairs_now_ = lubdyn::pair_normal_forces_of(sim_);
+        measure_state();
         next_output_ += 1.0;
         try {
             write_row();
@@ -587,16 +583,23 @@ private:
         if (next_output_ * p_.every <= start + tolerance_) next_output_ += 1.0;
     }
 
+    // A new state at the same strain (solved again after a rebuild or a reversal): its values
+    // and pair forces replace the last sample's.
+    void measure_state() {
+        ++state_id_;
+        now_ = state_values(sim_);
+        if (in_window() || p_.pair_snapshots) pairs_now_ = lubdyn::pair_normal_forces_of(sim_);
+    }
+
     void write_row() {
-        csv_ << json_number(sim_.strain()) << ',' << json_number(sim_.time());
-        for (double v : now_) csv_ << ',' << json_number(v);
-        if (reverses()) csv_ << ',' << json_number(sim_.signed_strain()) << ',' << sim_.direction();
+        std::vector<double> row = {sim_.strain(), sim_.time()};
+        row.insert(row.end(), now_.begin(), now_.end());
+        if (reverses()) row.insert(row.end(), {sim_.signed_strain(), static_cast<double>(sim_.direction())});
+        for (std::size_t k = 0; k < row.size(); ++k) csv_ << (k > 0 ? "," : "") << json_number(row[k]);
         csv_ << '\n';
         csv_.flush();
         if (!csv_) throw std::runtime_error("rheology.csv: write failed (" + std::string(std::strerror(errno)) + ")");
-        rows_.push_back({sim_.strain(), sim_.time()});
-        rows_.back().insert(rows_.back().end(), now_.begin(), now_.end());
-        if (reverses()) rows_.back().insert(rows_.back().end(), {sim_.signed_strain(), static_cast<double>(sim_.direction())});
+        rows_.push_back(std::move(row));
     }
 
     // The model assumes small overlaps; say so once when one passes 10 % of a radius.
