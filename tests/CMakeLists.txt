@@ -47,7 +47,7 @@ if(TARGET lubdyn::cholmod)
 
 
   lubdyn_test_executable(test_stress
-    SOURCES stress/test_stress.cpp stress/test_averaging.cpp
+    SOURCES stress/test_stress.cpp stress/test_averaging.cpp stress/test_oscillation.cpp
     LIBS lubdyn::lubdyn lubdyn::cholmod)
 endif()
 
@@ -76,6 +76,12 @@ if(TARGET lubdyn-shear)
   add_test(NAME shear_restart
            COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_restart.py $<TARGET_FILE:lubdyn-shear>
                    ${CMAKE_CURRENT_BINARY_DIR}/shear_restart ${PROJECT_SOURCE_DIR}/scripts/reversal-transient)
+endif()
+
+if(TARGET lubdyn-shear)
+  add_test(NAME shear_oscillation
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_oscillation.py $<TARGET_FILE:lubdyn-shear>
+                   ${CMAKE_CURRENT_BINARY_DIR}/shear_oscillation ${PROJECT_SOURCE_DIR}/scripts/lissajous)
 endif()
 
 if(TARGET lubdyn-shear)

@@ -70,7 +70,7 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     app.add_option("--lubrication", p.lubrication,
                    "squeeze, tangential, or none (Stokes drag only: no pair hydrodynamics, no contact dashpot)")
         ->check(CLI::IsMember({"squeeze", "tangential", "none"}));
-    app.add_option("--strain", p.strain, "total strain to run");
+    auto* strain = app.add_option("--strain", p.strain, "total strain to run (accumulated: the clock runs on where the flow turns)");
     app.add_option("--seed", p.seed, "random seed of the initial configuration");
     auto* config = app.add_option("--config", p.config, "start from this configuration file instead of generating one");
     auto* checkpoint = app.add_option("--checkpoint", p.checkpoint,
@@ -93,6 +93,14 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
         ->default_str("none");
     app.add_option("--reverse-every", p.reverse_every,
                    "reverse the flow every this much accumulated strain, a multiple of --every (cyclic reversal); 0: never");
+    app.add_option("--oscillate", p.oscillate,
+                   "oscillatory shear gamma0 sin(omega t) of this strain amplitude gamma0, a multiple of --every, in the "
+                   "rate-independent model (no force scale): the flow turns at accumulated strains gamma0, 3 gamma0, ...; "
+                   "G', G'' per cycle in oscillation.csv, units eta0 omega (docs/histories.md); 0: steady shear")
+        ->default_str("0");
+    app.add_option("--cycles", p.cycles, "with --oscillate: run this many cycles (strain 4 gamma0 cycles) instead of --strain")
+        ->default_str("0 (--strain)")
+        ->excludes(strain);
     app.add_option("--steady-from", p.steady_from, "strain (from the start) where steady-state averages begin")
         ->default_str("strain/2");
     app.add_option("--sample", p.sample,
@@ -125,6 +133,7 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     }
     // The defaults that depend on other options (docs/parameters.md).
     if (integrator->count() == 0) p.integrator = p.mu > 0.0 ? "implicit" : "euler";
+    if (p.cycles > 0 && p.oscillate > 0.0) p.strain = 4.0 * p.oscillate * p.cycles;
     if (dmax->count() == 0) p.dmax = default_dmax(p.integrator == "implicit", p.stress > 0.0, p.kn);
     return std::nullopt;
 }

@@ -10,6 +10,7 @@
 #include <lubdyn/io/config_file.hpp>
 #include <lubdyn/io/force_network_svg.hpp>
 #include <lubdyn/io/gsd_trajectory.hpp>
+#include <lubdyn/stress/oscillation.hpp>
 #include <lubdyn/stress/pair_views.hpp>
 #include <lubdyn/simulation/simulation.hpp>
 #include <lubdyn/solver/selected_solver.hpp>
@@ -58,6 +59,7 @@ inline std::vector<lubdyn::io::ParameterRecord> run_parameters(const Params& p, 
             {"integrator", p.integrator},         {"dmax", json_number(p.dmax)},
             {"dt", json_number(p.dt)},
             {"reverse_at", reversal_list(p)},     {"reverse_every", json_number(p.reverse_every)},
+            {"oscillate", json_number(p.oscillate)},
             {"solver", p.solver},                 {"tolerance", json_number(p.tolerance)},
             {"skin", json_number(p.skin)},        {"threads", std::to_string(p.threads)}};
 }
@@ -122,15 +124,18 @@ void restore_contacts(Sim& sim, const std::vector<lubdyn::io::ContactRecord>& co
 }
 
 // The checkpoint of a run: the simulation's state and clock, the run's parameters, and its
-// running averages (so that a resumed run's summary and angular distributions are whole).
+// running averages (so that a resumed run's summary and angular distributions are whole) and
+// any other series the run keeps (`more`).
 template <class Sim>
 lubdyn::io::CheckpointRecord checkpoint_of(const Sim& sim, const std::vector<lubdyn::io::ParameterRecord>& parameters,
-                                           const lubdyn::SteadyAverager& averages, const lubdyn::AngularDistribution& angular) {
+                                           const lubdyn::SteadyAverager& averages, const lubdyn::AngularDistribution& angular,
+                                           std::vector<lubdyn::io::SeriesRecord> more = {}) {
     const lubdyn::RunClock k = sim.clock();
     lubdyn::io::CheckpointRecord c{lubdyn::io::to_record(sim.configuration()), {},
                                    lubdyn::io::ClockRecord{k.time, k.steps, k.last_dt, k.solved_dt, sim.box().offset(),
                                                            sim.strain(), sim.direction()},
                                    parameters, {{"averages", averages.state()}, {"angular", angular.state()}}};
+    c.series.insert(c.series.end(), more.begin(), more.end());
     if constexpr (Sim::ContactLawType::tracks_history && StretchState<typename Sim::ContactState>) {
         for (const auto& e : sim.contact_history().entries()) c.contacts.push_back({e.pair.i, e.pair.j, e.state.xi});
     }
@@ -246,7 +251,7 @@ template <class Sim>
 std::string summary_json(const Sim& sim, const Params& p, double kt, const std::string& contact_law,
                          const std::string& status, double wall, const lubdyn::PhaseTimes& phases_before,
                          double steady_from, const lubdyn::SteadyAverager& avg, std::size_t n_particles, double phi,
-                         std::size_t run_steps, std::size_t held_steps) {
+                         std::size_t run_steps, std::size_t held_steps, const std::string& more = "") {
     const auto [f_plain, i_plain] = solver_counts(sim.velocity_solver().linear_solver());
     const auto [f_implicit, i_implicit] = solver_counts(sim.velocity_solver().augmented_linear_solver());
     const std::size_t factorizations = f_plain + f_implicit, iterations = i_plain + i_implicit;
@@ -281,6 +286,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     param("every", json_number(p.every), "strain");
     param("reverse_at", "[" + (p.reverse_at.empty() ? std::string() : reversal_list(p)) + "]", "strain");
     param("reverse_every", json_number(p.reverse_every), "strain");
+    param("oscillate", json_number(p.oscillate), "strain amplitude");
     param("steady_from", json_number(steady_from), "strain");
     param("sample", json_number(sample_interval(p)), "strain");
     param("dump", json_number(p.dump), "strain");
@@ -314,7 +320,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
         j << "    " << json_string(names[q]) << ": {\"mean\": " << json_number(r.mean) << ", \"error\": " << json_number(r.error)
           << ", \"batches\": " << r.samples << ", \"blocks\": " << r.blocks << "}" << (q + 1 < names.size() ? ",\n" : "\n");
     }
-    j << "  }\n}\n";
+    j << "  }" << more << "\n}\n";
     return j.str();
 }
 
@@ -367,6 +373,7 @@ public:
             if (was_in_window) angular_.add(pairs_now_, now_[eta_r_column], weight);
             now_ = state_values(sim_);
             sampled_at_ = sim_.strain();
+            record_cycle_sample();
             check_overlap();
             if (in_window() || (p_.pair_snapshots && at_output)) pairs_now_ = lubdyn::pair_normal_forces_of(sim_);
         }
@@ -378,6 +385,7 @@ public:
         next_output_ += 1.0;
         try {
             write_row();
+            write_cycles();
             snapshot_pairs();
             dump_frame();
             // A run killed outright loses at most one output interval.
@@ -425,7 +433,7 @@ public:
         attempt("summary.json", [&] {
             lubdyn::io::write_file(out("summary.json"),
                                    summary_json(sim_, p_, kt_, contact_law_, status, wall, phases_before_, steady_from_, avg_,
-                                                n_, phi_, sim_.steps() - steps_before_, held_steps_));
+                                                n_, phi_, sim_.steps() - steps_before_, held_steps_, oscillation_summary()));
         });
         if (say) {
             std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, angular.csv, "
@@ -486,11 +494,18 @@ public:
         std::vector<std::string> names = {"strain", "time"};
         for (const auto& c : column_names()) names.push_back(c);
         if (reverses()) names.insert(names.end(), {"signed_strain", "direction"});
+        if (oscillation_) names.insert(names.end(), {"phase", "scaled_rate"});
         return names;
     }
 
     void write_checkpoint(const std::filesystem::path& path) const override {
-        lubdyn::io::write_checkpoint(path, checkpoint_of(sim_, parameters_, avg_, angular_));
+        std::vector<lubdyn::io::SeriesRecord> more;
+        if (cycle_) {  // the cycle in progress: its start, then its samples
+            std::vector<double> c = {cycle_start_};
+            for (double v : cycle_->state()) c.push_back(v);
+            more.push_back({"cycle", std::move(c)});
+        }
+        lubdyn::io::write_checkpoint(path, checkpoint_of(sim_, parameters_, avg_, angular_, std::move(more)));
     }
     void write_config(const std::filesystem::path& path) const override {
         lubdyn::io::write_config(path, lubdyn::io::to_record(sim_.configuration()));
@@ -501,9 +516,10 @@ private:
     static constexpr std::size_t overlap_column = 3, eta_r_column = 8;  // of state_values
 
     std::filesystem::path out(const char* name) const { return p_.out / name; }
-    bool reverses() const { return !p_.reverse_at.empty() || p_.reverse_every > 0.0; }
+    bool reverses() const { return !p_.reverse_at.empty() || p_.reverse_every > 0.0 || p_.oscillate > 0.0; }
     bool reversal_due() const {
         const double g = sim_.strain();
+        if (oscillation_ && oscillation_->turns_at(g, tolerance_)) return true;
         if (p_.reverse_every > 0.0) {
             const double k = std::round(g / p_.reverse_every);
             if (k >= 1.0 && std::abs(g - k * p_.reverse_every) <= tolerance_) return true;
@@ -520,10 +536,21 @@ private:
         target_ = start + p_.strain;
         steady_from_ = start + (p_.steady_from >= 0.0 ? p_.steady_from : 0.5 * p_.strain);
         tolerance_ = 1e-12 * std::max(1.0, std::abs(target_));
+        // A target on the output grid within rounding is the grid's strain (6 × 0.025, not 0.15),
+        // so that a run stopped there and continued reaches the rows at the same strains.
+        const double on_grid = std::round(target_ / p_.every) * p_.every;
+        if (std::abs(target_ - on_grid) <= tolerance_) target_ = on_grid;
         n_ = sim_.configuration().particles.size();
         phi_ = sim_.configuration().packing_fraction();
         steps_before_ = sim_.steps();
         require_writable(p_.out);
+        if (p_.oscillate > 0.0) {
+            oscillation_ = lubdyn::OscillatoryShear{.amplitude = p_.oscillate};
+            lubdyn::require_parameter(sim_.direction() == oscillation_->direction(start, tolerance_), "oscillate", p_.oscillate,
+                                      "an amplitude whose flow direction at the start's accumulated strain " + json_number(start) +
+                                          " is the start's (" + std::to_string(sim_.direction()) +
+                                          "): forward over [0, g0] and [3 g0, 4 g0] of each cycle 4 g0 from strain 0");
+        }
 
         std::string header;
         for (const auto& c : row_names()) {
@@ -567,6 +594,7 @@ private:
             angular_.restore(stored_angular->values);
         }
         if (in_window() || p_.pair_snapshots) pairs_now_ = lubdyn::pair_normal_forces_of(sim_);
+        if (oscillation_) start_cycles(resumed);
         snapshot_ = rows_kept;
         if (start_row) snapshot_pairs();
         // The trajectory's frames lie on the output rows k × every that are multiples of --dump.
@@ -589,12 +617,17 @@ private:
         ++state_id_;
         now_ = state_values(sim_);
         if (in_window() || p_.pair_snapshots) pairs_now_ = lubdyn::pair_normal_forces_of(sim_);
+        record_cycle_sample();
     }
 
     void write_row() {
         std::vector<double> row = {sim_.strain(), sim_.time()};
         row.insert(row.end(), now_.begin(), now_.end());
         if (reverses()) row.insert(row.end(), {sim_.signed_strain(), static_cast<double>(sim_.direction())});
+        if (oscillation_) {
+            const double phase = oscillation_->elapsed_phase(sim_.strain(), tolerance_);
+            row.insert(row.end(), {phase, std::cos(phase)});
+        }
         for (std::size_t k = 0; k < row.size(); ++k) csv_ << (k > 0 ? "," : "") << json_number(row[k]);
         csv_ << '\n';
         csv_.flush();
@@ -623,6 +656,125 @@ private:
         if (trajectory_ && std::abs(k - std::round(k)) * p_.dump <= tolerance_) trajectory_->write(sim_);
     }
 
+    // --- oscillatory shear (--oscillate) --------------------------------------------------------
+    // A cycle's quantities from state_values: η_r and its hydrodynamic and contact parts (the
+    // moduli), then N₁, N₂ and Π.
+    static std::vector<double> cycle_values(const std::vector<double>& v) {
+        const std::size_t per = observable_names().size();  // observables per component
+        auto at = [&](std::size_t component, std::size_t observable) { return v[eta_r_column + per * component + observable]; };
+        return {at(0, 0), at(1, 0), at(2, 0), at(0, 1), at(0, 2), at(0, 4)};
+    }
+    static const std::vector<std::string>& cycle_columns() {
+        static const std::vector<std::string> names = {
+            "strain",           "cycle",          "G_storage",         "G_loss",           "eta_star",  "loss_angle",
+            "I3_over_I1",       "I5_over_I1",     "G_storage_hydro",   "G_loss_hydro",     "G_storage_contact",
+            "G_loss_contact",   "N1_mean",        "N1_cos2",           "N1_sin2",          "N2_mean",   "pressure_mean",
+            "samples"};
+        return names;
+    }
+    static std::string csv_header(const std::vector<std::string>& names) {
+        std::string header;
+        for (const auto& c : names) header += (header.empty() ? "" : ",") + c;
+        return header;
+    }
+
+    // The cycles from the first whole one at or after the start; with --append, the cycles
+    // oscillation.csv has up to the start and the checkpoint's cycle in progress.
+    void start_cycles(const lubdyn::io::CheckpointRecord& resumed) {
+        const double start = sim_.strain(), period = oscillation_->period();
+        cycle_.emplace(*oscillation_, 3, 3);
+        cycle_start_ = period * std::max(0.0, std::ceil((start - tolerance_) / period));
+        const std::string header = csv_header(cycle_columns());
+        std::size_t count = 0;
+        const bool kept = p_.append && std::filesystem::exists(out("oscillation.csv"));
+        const std::string rows = kept ? rows_before(out("oscillation.csv"), header, start + tolerance_, count) : "";
+        std::istringstream lines(rows);
+        for (std::string line; std::getline(lines, line);) {
+            std::vector<double> row;
+            for (std::istringstream cells(line); cells.good();) {
+                std::string cell;
+                std::getline(cells, cell, ',');
+                row.push_back(std::strtod(cell.c_str(), nullptr));
+            }
+            cycles_.push_back(std::move(row));
+        }
+        lubdyn::io::write_file(out("oscillation.csv"), header + '\n' + rows);
+        cycles_csv_.open(out("oscillation.csv"), std::ios::app);
+        if (!cycles_csv_) throw std::runtime_error(out("oscillation.csv").string() + ": cannot open for writing");
+        const auto* stored = p_.append ? resumed.find_series("cycle") : nullptr;
+        if (stored && !stored->values.empty() && stored->values[0] <= start + tolerance_ && start - stored->values[0] < period) {
+            cycle_start_ = stored->values[0];
+            cycle_->restore(std::span<const double>(stored->values).subspan(1));
+            // The checkpoint's state is its cycle's last sample already.
+            if (!cycle_->empty() && std::abs(cycle_->last_strain() - (start - cycle_start_)) <= tolerance_) return;
+        }
+        record_cycle_sample();
+    }
+
+    // The state just measured (now_) as a sample of the cycle in progress; the sample at a
+    // cycle's end closes it (a row of oscillation.csv, written with the output row) and opens
+    // the next.
+    void record_cycle_sample() {
+        if (!cycle_) return;
+        const double g = sim_.strain(), period = oscillation_->period();
+        if (g < cycle_start_ - tolerance_) return;  // before the first whole cycle
+        const std::vector<double> values = cycle_values(now_);
+        if (g - cycle_start_ < period - tolerance_) {
+            cycle_->add(std::max(0.0, g - cycle_start_), values);
+            return;
+        }
+        cycle_->add(period, values);
+        const auto r = cycle_->result();
+        const auto& total = r.shear[0];
+        const double i1 = std::hypot(total[0], total[1]);
+        cycles_.push_back({g, std::round(cycle_start_ / period), total[0], total[1], i1, std::atan2(total[1], total[0]),
+                           std::hypot(total[2], total[3]) / i1, std::hypot(total[4], total[5]) / i1, r.shear[1][0],
+                           r.shear[1][1], r.shear[2][0], r.shear[2][1], r.normal[0][0], r.normal[0][1], r.normal[0][2],
+                           r.normal[1][0], r.normal[2][0], static_cast<double>(r.samples)});
+        ++cycles_pending_;
+        cycle_start_ += period;
+        cycle_->clear();
+        cycle_->add(0.0, values);
+    }
+
+    void write_cycles() {
+        for (; cycles_pending_ > 0; --cycles_pending_) {
+            const auto& row = cycles_[cycles_.size() - cycles_pending_];
+            for (std::size_t k = 0; k < row.size(); ++k) cycles_csv_ << (k > 0 ? "," : "") << json_number(row[k]);
+            cycles_csv_ << '\n';
+        }
+        cycles_csv_.flush();
+        if (!cycles_csv_) throw std::runtime_error("oscillation.csv: write failed (" + std::string(std::strerror(errno)) + ")");
+    }
+
+    // summary.json's "oscillation": the cycles that start in the steady window, each column's
+    // mean and its standard error over them.
+    std::string oscillation_summary() const {
+        if (!oscillation_) return "";
+        const double period = oscillation_->period();
+        std::vector<const std::vector<double>*> steady;
+        for (const auto& c : cycles_) {
+            if (c[0] - period >= steady_from_ - tolerance_) steady.push_back(&c);
+        }
+        std::ostringstream j;
+        j << ",\n  \"oscillation\": {\"amplitude\": " << json_number(p_.oscillate) << ", \"cycles\": " << steady.size()
+          << ", \"from_strain\": " << json_number(steady_from_)
+          << ", \"units\": \"G in eta0 omega (G''/omega = eta', G'/omega = eta'' in eta0), loss_angle in rad, N1, N2, pressure "
+             "in eta0 gamma0 omega\", \"error\": \"standard error over the cycles\", \"means\": {\n";
+        const auto& names = cycle_columns();
+        for (std::size_t q = 2; q + 1 < names.size(); ++q) {
+            double sum = 0.0, sq = 0.0;
+            for (const auto* c : steady) sum += (*c)[q];
+            const double n = static_cast<double>(steady.size()), mean = n > 0 ? sum / n : std::nan("");
+            for (const auto* c : steady) sq += ((*c)[q] - mean) * ((*c)[q] - mean);
+            j << "    " << json_string(names[q]) << ": {\"mean\": " << json_number(mean)
+              << ", \"error\": " << json_number(n > 1 ? std::sqrt(sq / (n - 1) / n) : std::nan("")) << "}"
+              << (q + 2 < names.size() ? ",\n" : "\n");
+        }
+        j << "  }}";
+        return j.str();
+    }
+
     Params p_;
     double kt_;
     std::string contact_law_;
@@ -642,6 +794,14 @@ private:
     lubdyn::AngularDistribution angular_;
     std::vector<lubdyn::PairNormalForce> pairs_now_;
     std::optional<lubdyn::io::GsdTrajectory> trajectory_;
+    // Oscillatory shear: the cycle in progress, from accumulated strain cycle_start_, and the
+    // finished cycles (oscillation.csv's rows; the last cycles_pending_ not yet written).
+    std::optional<lubdyn::OscillatoryShear> oscillation_;
+    std::optional<lubdyn::CycleHarmonics> cycle_;
+    double cycle_start_ = 0.0;
+    std::vector<std::vector<double>> cycles_;
+    std::size_t cycles_pending_ = 0;
+    std::ofstream cycles_csv_;
     Progress progress_;
     // Stress control: steps at the held rate, all and in a row (a run of them stops the run).
     std::size_t held_steps_ = 0, held_in_a_row_ = 0;
@@ -671,6 +831,16 @@ std::unique_ptr<Run> make_run_of(const Params& p) {
     if (!p.reverse_at.empty() || p.reverse_every > 0.0) {
         require_parameter(p.stress == 0.0, "stress", p.stress, "unset with --reverse-at or --reverse-every (rate control only)");
     }
+    require_parameter(std::isfinite(p.oscillate) && p.oscillate >= 0.0 && on_grid(p.oscillate), "oscillate", p.oscillate,
+                      "0 or a multiple of --every (" + json_number(p.every) + ")");
+    if (p.oscillate > 0.0) {
+        require_parameter(p.reverse_at.empty() && p.reverse_every == 0.0, "oscillate", p.oscillate,
+                          "0 with --reverse-at or --reverse-every (the oscillation turns the flow itself)");
+        require_parameter(p.stress == 0.0 && !has_force_scale(p), "oscillate", p.oscillate,
+                          "0 with --stress, --repulsion or --critical-load: oscillation runs the rate-independent model, where "
+                          "a state depends on the strain's path only");
+    }
+    require_parameter(p.cycles == 0 || p.oscillate > 0.0, "cycles", p.cycles, "0 without --oscillate");
     require_parameter(p.threads >= 1, "threads", p.threads, ">= 1");
     require_parameter(p.jammed_after >= 1, "jammed-after", p.jammed_after, ">= 1 (steps)");
     const double kt = p.kt < 0.0 ? 0.5 * p.kn : p.kt;

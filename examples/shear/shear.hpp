@@ -44,6 +44,10 @@ struct Params {
     // `reverse_every` of strain (0: never); each a multiple of `every`.
     std::vector<double> reverse_at;
     double reverse_every = 0.0;
+    // Oscillatory shear γ₀ sin ωt in the rate-independent model (0: none): the flow turns at
+    // accumulated strains γ₀, 3γ₀, …; `cycles` > 0 sets the strain to 4γ₀ × cycles.
+    double oscillate = 0.0;
+    unsigned cycles = 0;
     double steady_from = -1.0;  // < 0: strain/2
     double sample = -1.0;       // strain between samples of the averages; < 0: every/10, 0: each step
     int threads = 1;

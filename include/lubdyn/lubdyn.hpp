@@ -34,6 +34,7 @@
 #include <lubdyn/simulation/simulation.hpp>
 #include <lubdyn/stress/averaging.hpp>
 #include <lubdyn/stress/observables.hpp>
+#include <lubdyn/stress/oscillation.hpp>
 #include <lubdyn/stress/stress.hpp>
 #include <lubdyn/io/force_network_svg.hpp>
 #include <lubdyn/stress/jamming_fit.hpp>
