@@ -128,7 +128,9 @@ Report run_task(const Sweep& s, const Task& t, const std::filesystem::path& shea
             overrides.insert(overrides.end(), {{"checkpoint", checkpoint.string()},
                                                {"append", "true"},
                                                {"strain", b[0]},
-                                               {"steady-from", b[1]}});
+                                               {"steady-from", b[1]},
+                                               // what is left is the strain, not --oscillate's cycles
+                                               {"cycles", "false"}});
         }
         std::vector<std::string> argv_s = {shear.string()};
         for (auto& a : t.arguments(overrides)) argv_s.push_back(std::move(a));

@@ -210,3 +210,19 @@ def test_a_reversal_from_python(tmp_path):
     np.testing.assert_allclose(signed, [0, 0.005, 0.01, 0.005, 0], atol=1e-12)
     assert list(direction) == [1, 1, 1, -1, -1]
     assert (tmp_path / "rheology.csv").read_text().splitlines()[0].split(",") == columns
+
+
+def test_oscillation_from_python(tmp_path):
+    options = dict(SMALL, every=0.005, oscillate=0.005, cycles=2)
+    del options["strain"]  # cycles sets it
+    run = lubdyn.ShearRun(out=tmp_path, **options)
+    assert run.options["strain"] == 0.04
+    run.run()
+    columns = run.columns()
+    assert columns[-4:] == ["signed_strain", "direction", "phase", "scaled_rate"]
+    phase = run.rows[:, columns.index("phase")]
+    np.testing.assert_allclose(run.rows[:, columns.index("signed_strain")], 0.005 * np.sin(phase), atol=1e-12)
+    cycles = np.genfromtxt(tmp_path / "oscillation.csv", delimiter=",", names=True)
+    assert list(cycles["cycle"]) == [0, 1] and np.all(cycles["G_loss"] > 0)
+    with pytest.raises(ValueError, match="cycles"):
+        lubdyn.ShearRun(out=tmp_path / "refused", **dict(SMALL, cycles=2))
