@@ -177,6 +177,25 @@ def main():
         fail(f"resuming a task with a force scale: {r.returncode} {r.stdout} {r.stderr}; its last row at strain {last}")
     print(f"check_sweep: a task at rate 0.1 interrupted at strain {at:.3f} and resumed there to its end")
 
+    # An oscillation's task (--cycles in the file) interrupted mid-way resumes with the strain left
+    # (not --cycles, which would clash with it), and oscillation.csv has every cycle once.
+    oscillating = os.path.join(work, "oscillating.toml")
+    write(oscillating, TINY.replace("strain = 0.3\n", "").replace("every = 0.02", "every = 0.01\noscillate = 0.01\ncycles = 150")
+          .replace("seed = {from = 1, to = 2}", "seed = 1") % "0.45")
+    p = subprocess.Popen([exe, oscillating] + root("o"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    cycles = os.path.join(work, "o", "phi0.45_mu1_kn100000_seed1", "oscillation.csv")
+    deadline = time.time() + 300
+    while time.time() < deadline and not (os.path.exists(cycles) and len(read(cycles).splitlines()) >= 4):
+        time.sleep(0.02)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=120)
+    r = sweep(exe, [oscillating] + root("o"))
+    numbers = [int(float(line.split(",")[1])) for line in read(cycles).splitlines()[1:]]
+    if p.returncode != 130 or r.returncode != 0 or "resumed at strain" not in r.stdout or numbers != list(range(150)):
+        fail(f"an oscillation's task interrupted ({p.returncode} {out}) and resumed ({r.returncode} {r.stdout} "
+             f"{r.stderr}): cycles {numbers}")
+    print("check_sweep: an oscillation's task interrupted and resumed writes each of its 150 cycles once")
+
     # One task alone, as a job array runs it.
     r = sweep(exe, [tiny, "--task", "2"] + root("c"))
     listed = sweep(exe, [tiny, "--list"] + root("c")).stdout
