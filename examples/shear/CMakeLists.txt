@@ -1,6 +1,12 @@
 # The command line on its own, so that the fuzz targets can drive it without a run.
-add_library(lubdyn_shear_options STATIC options.cpp)
+add_library(lubdyn_shear_options STATIC options.cpp protocol.cpp)
 target_link_libraries(lubdyn_shear_options PUBLIC CLI11::CLI11 PRIVATE lubdyn_warnings)
+# --protocol files are TOML (toml++, libtomlplusplus-dev); without it the option says so.
+find_package(tomlplusplus QUIET)
+if(tomlplusplus_FOUND)
+  target_link_libraries(lubdyn_shear_options PRIVATE tomlplusplus::tomlplusplus)
+  target_compile_definitions(lubdyn_shear_options PRIVATE LUBDYN_SHEAR_TOML)
+endif()
 target_include_directories(lubdyn_shear_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(lubdyn_shear_options PUBLIC cxx_std_20)
 

@@ -1,6 +1,8 @@
 // lubdyn-shear's command line: every option, its default and its check (CLI11).
 #include "options.hpp"
 
+#include "protocol.hpp"
+
 #include <CLI/CLI.hpp>
 
 namespace shear {
@@ -50,6 +52,13 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
                    "(needs --repulsion or --critical-load)")
         ->default_str("off")
         ->excludes(rate);
+    app.add_option("--protocol", p.protocol,
+                   "a TOML file of [[segment]] tables, each a rate = (F0/(6 pi eta0 a^2)) or a stress = (F0/a^2) held "
+                   "for strain = (accumulated), one after the other from strain 0 (needs --repulsion or --critical-load; "
+                   "docs/histories.md); --strain defaults to their total")
+        ->excludes(rate)
+        ->excludes("--stress")
+        ->default_str("none");
     app.add_option("--jammed-after", p.jammed_after,
                    "stress control: where the forces alone carry the imposed stress the rate is held at 1e-3 of the "
                    "state's hydrodynamic rate while the contacts relax (docs/thickening.md); this many consecutive "
@@ -134,6 +143,18 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
     // The defaults that depend on other options (docs/parameters.md).
     if (integrator->count() == 0) p.integrator = p.mu > 0.0 ? "implicit" : "euler";
     if (p.cycles > 0 && p.oscillate > 0.0) p.strain = 4.0 * p.oscillate * p.cycles;
+    if (!p.protocol.empty()) {
+        try {
+            p.segments = read_protocol(p.protocol);
+        } catch (const std::exception& e) {
+            err << e.what() << '\n';
+            return 1;
+        }
+        if (strain->count() == 0) {
+            p.strain = 0.0;
+            for (const auto& g : p.segments) p.strain += g.strain;
+        }
+    }
     if (dmax->count() == 0) p.dmax = default_dmax(p.integrator == "implicit", p.stress > 0.0, p.kn);
     return std::nullopt;
 }

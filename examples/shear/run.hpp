@@ -4,6 +4,7 @@
 
 #include "driver.hpp"
 #include "output.hpp"
+#include "protocol.hpp"
 #include "shear.hpp"
 
 #include <lubdyn/init/random_bidisperse.hpp>
@@ -32,7 +33,7 @@ namespace shear {
 // match when a run resumes (unless --force), the numerical ones may change.
 inline bool is_physics_parameter(const std::string& name) {
     for (const char* q : {"dim", "lubrication", "delta", "max_gap", "contact_law", "mu", "kn", "kt", "repulsion", "debye",
-                          "critical_load", "rate", "stress", "scale_stiffness"}) {
+                          "critical_load", "rate", "stress", "scale_stiffness", "protocol"}) {
         if (name == q) return true;
     }
     return false;
@@ -59,9 +60,24 @@ inline std::vector<lubdyn::io::ParameterRecord> run_parameters(const Params& p, 
             {"integrator", p.integrator},         {"dmax", json_number(p.dmax)},
             {"dt", json_number(p.dt)},
             {"reverse_at", reversal_list(p)},     {"reverse_every", json_number(p.reverse_every)},
-            {"oscillate", json_number(p.oscillate)},
+            {"oscillate", json_number(p.oscillate)},   {"protocol", protocol_text(p.segments)},
             {"solver", p.solver},                 {"tolerance", json_number(p.tolerance)},
             {"skin", json_number(p.skin)},        {"threads", std::to_string(p.threads)}};
+}
+
+// A protocol's segment of a step from accumulated strain g: the one whose span [from, to) holds
+// it (the last one on from its end).
+inline std::size_t segment_at(const std::vector<ProtocolSegment>& segments, double g, double tolerance) {
+    double end = 0.0;
+    for (std::size_t k = 0; k < segments.size(); ++k) {
+        end += segments[k].strain;
+        if (g < end - tolerance) return k;
+    }
+    return segments.size() - 1;
+}
+
+inline lubdyn::ShearFlow flow_of(const ProtocolSegment& g) {
+    return g.stress ? lubdyn::ShearFlow::imposed_stress(g.value) : lubdyn::ShearFlow::imposed_rate(g.value);
 }
 
 inline lubdyn::SelectedSolver::Options solver_options(const Params& p) {
@@ -287,6 +303,7 @@ std::string summary_json(const Sim& sim, const Params& p, double kt, const std::
     param("reverse_at", "[" + (p.reverse_at.empty() ? std::string() : reversal_list(p)) + "]", "strain");
     param("reverse_every", json_number(p.reverse_every), "strain");
     param("oscillate", json_number(p.oscillate), "strain amplitude");
+    param("protocol", json_string(p.protocol), "-");
     param("steady_from", json_number(steady_from), "strain");
     param("sample", json_number(sample_interval(p)), "strain");
     param("dump", json_number(p.dump), "strain");
@@ -348,6 +365,12 @@ public:
         if (reversal_due() && !(std::abs(reversed_at_ - sim_.strain()) <= tolerance_)) {
             sim_.reverse();
             reversed_at_ = sim_.strain();
+            measure_state();
+        }
+        // A protocol's segment boundary: its row is the state under the segment that ends.
+        if (!p_.segments.empty() && segment_at(sim_.strain()) != segment_) {
+            segment_ = segment_at(sim_.strain());
+            sim_.set_flow(flow_of(p_.segments[segment_]));
             measure_state();
         }
         const double stop = std::min(next_output_ * p_.every, target_);
@@ -433,7 +456,8 @@ public:
         attempt("summary.json", [&] {
             lubdyn::io::write_file(out("summary.json"),
                                    summary_json(sim_, p_, kt_, contact_law_, status, wall, phases_before_, steady_from_, avg_,
-                                                n_, phi_, sim_.steps() - steps_before_, held_steps_, oscillation_summary()));
+                                                n_, phi_, sim_.steps() - steps_before_, held_steps_,
+                                                oscillation_summary() + protocol_summary()));
         });
         if (say) {
             std::printf("lubdyn-shear: %s; %zu steps in %.1f s; results in %s/ (rheology.csv, summary.json, angular.csv, "
@@ -495,6 +519,7 @@ public:
         for (const auto& c : column_names()) names.push_back(c);
         if (reverses()) names.insert(names.end(), {"signed_strain", "direction"});
         if (oscillation_) names.insert(names.end(), {"phase", "scaled_rate"});
+        if (!p_.segments.empty()) names.push_back("segment");
         return names;
     }
 
@@ -536,6 +561,7 @@ private:
         target_ = start + p_.strain;
         steady_from_ = start + (p_.steady_from >= 0.0 ? p_.steady_from : 0.5 * p_.strain);
         tolerance_ = 1e-12 * std::max(1.0, std::abs(target_));
+        segment_ = p_.segments.empty() ? 0 : segment_at(start);
         // A target on the output grid within rounding is the grid's strain (6 × 0.025, not 0.15),
         // so that a run stopped there and continued reaches the rows at the same strains.
         const double on_grid = std::round(target_ / p_.every) * p_.every;
@@ -628,6 +654,7 @@ private:
             const double phase = oscillation_->elapsed_phase(sim_.strain(), tolerance_);
             row.insert(row.end(), {phase, std::cos(phase)});
         }
+        if (!p_.segments.empty()) row.push_back(static_cast<double>(segment_));
         for (std::size_t k = 0; k < row.size(); ++k) csv_ << (k > 0 ? "," : "") << json_number(row[k]);
         csv_ << '\n';
         csv_.flush();
@@ -775,6 +802,54 @@ private:
         return j.str();
     }
 
+    // --- flow protocols (--protocol) ---------------------------------------------------------
+    std::size_t segment_at(double g) const { return shear::segment_at(p_.segments, g, tolerance_); }
+
+    // summary.json's "protocol": per segment its flow, span and, over its second half, the
+    // means of the rows' eta_r, shear stress and rate with blocking errors (rheology.csv as
+    // written, the rows of runs it continues included).
+    std::string protocol_summary() const {
+        if (p_.segments.empty()) return "";
+        std::ifstream in(out("rheology.csv"));
+        std::string line;
+        std::getline(in, line);
+        std::vector<std::vector<double>> rows;
+        while (std::getline(in, line)) {
+            std::vector<double> row;
+            for (std::istringstream cells(line); cells.good();) {
+                std::string cell;
+                std::getline(cells, cell, ',');
+                row.push_back(std::strtod(cell.c_str(), nullptr));
+            }
+            rows.push_back(std::move(row));
+        }
+        const auto names = row_names();
+        auto column = [&](const char* name) { return std::find(names.begin(), names.end(), name) - names.begin(); };
+        std::ostringstream j;
+        j << ",\n  \"protocol\": {\"file\": " << json_string(p_.protocol)
+          << ", \"error\": \"standard error by blocking over the rows of each segment's second half\", \"segments\": [\n";
+        double from = 0.0;
+        for (std::size_t k = 0; k < p_.segments.size(); ++k) {
+            const auto& g = p_.segments[k];
+            const double to = from + g.strain, half = from + 0.5 * g.strain;
+            j << "    {\"control\": " << json_string(g.stress ? "stress" : "rate") << ", \"value\": " << json_number(g.value)
+              << ", \"from_strain\": " << json_number(from) << ", \"to_strain\": " << json_number(to);
+            for (const char* q : {"eta_r", "shear_stress", "rate"}) {
+                std::vector<double> series;
+                for (const auto& r : rows) {
+                    if (r.size() == names.size() && r[0] > half + tolerance_ && r[0] <= to + tolerance_) series.push_back(r[column(q)]);
+                }
+                const auto m = lubdyn::blocking_mean(series);
+                j << ", " << json_string(q) << ": {\"mean\": " << json_number(series.empty() ? std::nan("") : m.mean)
+                  << ", \"error\": " << json_number(m.error) << ", \"rows\": " << series.size() << "}";
+            }
+            j << "}" << (k + 1 < p_.segments.size() ? ",\n" : "\n");
+            from = to;
+        }
+        j << "  ]}";
+        return j.str();
+    }
+
     Params p_;
     double kt_;
     std::string contact_law_;
@@ -801,6 +876,7 @@ private:
     double cycle_start_ = 0.0;
     std::vector<std::vector<double>> cycles_;
     std::size_t cycles_pending_ = 0;
+    std::size_t segment_ = 0;  // the protocol's segment of the current state
     std::ofstream cycles_csv_;
     Progress progress_;
     // Stress control: steps at the held rate, all and in a row (a run of them stops the run).
@@ -841,6 +917,17 @@ std::unique_ptr<Run> make_run_of(const Params& p) {
                           "a state depends on the strain's path only");
     }
     require_parameter(p.cycles == 0 || p.oscillate > 0.0, "cycles", p.cycles, "0 without --oscillate");
+    if (!p.segments.empty()) {
+        require_parameter(has_force_scale(p), "protocol", p.protocol,
+                          "a file with --repulsion or --critical-load (its rates and stresses are in the force scale's units)");
+        require_parameter(!p.scale_stiffness, "scale-stiffness", "given", "off with --protocol (the stiffness stays in F0/a)");
+        require_parameter(p.oscillate == 0.0 && p.reverse_at.empty() && p.reverse_every == 0.0, "protocol", p.protocol,
+                          "a file without --oscillate, --reverse-at or --reverse-every");
+        for (std::size_t k = 0; k < p.segments.size(); ++k) {
+            require_parameter(on_grid(p.segments[k].strain), "protocol segment " + std::to_string(k + 1) + " strain",
+                              p.segments[k].strain, "a multiple of --every (" + json_number(p.every) + ")");
+        }
+    }
     require_parameter(p.threads >= 1, "threads", p.threads, ">= 1");
     require_parameter(p.jammed_after >= 1, "jammed-after", p.jammed_after, ">= 1 (steps)");
     const double kt = p.kt < 0.0 ? 0.5 * p.kn : p.kt;
@@ -849,8 +936,8 @@ std::unique_ptr<Run> make_run_of(const Params& p) {
     require_non_negative("rate", p.rate);
     require_non_negative("stress", p.stress);
     if (has_force_scale(p)) {
-        require_parameter(p.rate > 0.0 || p.stress > 0.0, "rate", p.rate,
-                          "> 0, or --stress > 0, with --repulsion or --critical-load (the rate is a variable)");
+        require_parameter(p.rate > 0.0 || p.stress > 0.0 || !p.segments.empty(), "rate", p.rate,
+                          "> 0, or --stress > 0 or --protocol, with --repulsion or --critical-load (the rate is a variable)");
     } else {
         require_parameter(p.rate == 0.0 && p.stress == 0.0, p.stress > 0.0 ? "stress" : "rate", std::max(p.rate, p.stress),
                           "unset without --repulsion or --critical-load (without a force scale the rheology does not "
@@ -860,7 +947,7 @@ std::unique_ptr<Run> make_run_of(const Params& p) {
     if (p.critical_load > 0.0) require_parameter(p.mu > 0.0, "critical-load", p.critical_load, "0 with --mu 0 (no friction to switch)");
     // --scale-stiffness: k in units of 6πη₀aγ̇ (rate) or σ_xy a (stress), in F₀/a for the laws.
     const double stiffness_unit = p.scale_stiffness ? (p.stress > 0.0 ? p.stress : p.rate) : 1.0;
-    const ShearFlow flow = p.stress > 0.0 ? ShearFlow::imposed_stress(p.stress) : ShearFlow::imposed_rate(p.rate > 0.0 ? p.rate : 1.0);
+    const ShearFlow steady_flow = p.stress > 0.0 ? ShearFlow::imposed_stress(p.stress) : ShearFlow::imposed_rate(p.rate > 0.0 ? p.rate : 1.0);
     const ExponentialRepulsion repulsion{.amplitude = p.repulsion, .debye_length = p.debye};
     const Lubrication<Model> lub{.delta = p.delta, .max_gap = p.max_gap};
     const DriverStepControl control{.adaptive = {.d_max = p.dmax}, .fixed_dt = p.dt};
@@ -878,6 +965,10 @@ std::unique_ptr<Run> make_run_of(const Params& p) {
             // A configuration has no clock or direction: the flow goes forward, its clock from |γ_s|.
             config.box.restore_flow(std::abs(config.box.signed_strain()), 1);
         }
+        // A protocol's flow at the start is that of the segment its clock is in.
+        const double clock = config.box.strain();
+        const ShearFlow flow =
+            p.segments.empty() ? steady_flow : flow_of(p.segments[segment_at(p.segments, clock, 1e-12 * std::max(1.0, clock))]);
         const SimulationOptions options{.skin = p.skin, .flow = flow, .threads = p.threads};
         using Sim = decltype(Simulation(std::move(config), lub, contact, scheme, control, SelectedSolver(solver_options(p)),
                                         options, repulsion));

@@ -9,6 +9,13 @@
 
 namespace shear {
 
+/// One segment of a flow protocol (--protocol): a rate or a stress held for an accumulated strain.
+struct ProtocolSegment {
+    bool stress = false;  // the stress σ_xy (units F₀/a²) is imposed, else the rate (F₀/(6πη₀a²))
+    double value = 0.0;
+    double strain = 0.0;  // its length in accumulated strain
+};
+
 /// Everything a run needs; units as in docs/parameters.md (lengths a, time 1/γ̇, stiffness k₀;
 /// with a force scale F₀ as in docs/thickening.md).
 struct Params {
@@ -48,6 +55,10 @@ struct Params {
     // accumulated strains γ₀, 3γ₀, …; `cycles` > 0 sets the strain to 4γ₀ × cycles.
     double oscillate = 0.0;
     unsigned cycles = 0;
+    // A protocol file's segments, one after the other from accumulated strain 0 (with a force
+    // scale; instead of --rate or --stress).
+    std::string protocol;
+    std::vector<ProtocolSegment> segments;
     double steady_from = -1.0;  // < 0: strain/2
     double sample = -1.0;       // strain between samples of the averages; < 0: every/10, 0: each step
     int threads = 1;

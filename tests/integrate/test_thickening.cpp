@@ -251,3 +251,31 @@ TEMPLATE_TEST_CASE("stress control: a restart from what a checkpoint holds conti
     test::check_steps_alike(a, b, 40);
     CHECK(a.rate() == b.rate());
 }
+
+TEST_CASE("set_flow: a new rate or stress solves the same state again, as a simulation built with it does", "[thickening]") {
+    const auto config = init::random_bidisperse<3>({.n = 40, .phi = 0.5, .seed = 57});
+    const Coulomb law{.kn = 2e3, .kt = 1e3, .mu = 1.0, .critical_load = 0.5};
+    const ExponentialRepulsion rep{.amplitude = 1.0, .debye_length = 0.05};
+    auto make = [&](const ShearFlow& flow) {
+        return Simulation(config, lub, law, Euler{}, MaxDisplacement{.d_max = 1e-3}, CholmodSolver{},
+                          SimulationOptions{.flow = flow}, rep);
+    };
+    auto sim = make(ShearFlow::imposed_rate(0.5));
+    sim.set_flow(ShearFlow::imposed_rate(2.0));
+    const auto fresh = make(ShearFlow::imposed_rate(2.0));
+    CHECK(sim.rate() == 2.0);
+    CHECK((sim.velocity() - fresh.velocity()).norm() <= 1e-12 * fresh.velocity().norm());
+    // By linearity 6π σ_xy = γ̇ s_H + s_C: the stress of rate 2 imposed brings the rate back to 2.
+    const double sigma = shear_stress_of(fresh);
+    sim.set_flow(ShearFlow::imposed_rate(0.5));
+    sim.set_flow(ShearFlow::imposed_stress(sigma));
+    CHECK(sim.flow().stress_controlled());
+    CHECK(sim.rate() == Approx(2.0).epsilon(1e-10));
+    CHECK(shear_stress_of(sim) == Approx(sigma).epsilon(1e-10));
+    sim.step();
+    CHECK(shear_stress_of(sim) == Approx(sigma).epsilon(1e-10));
+    // A reversed flow stays rate-controlled.
+    auto reversed = make(ShearFlow::imposed_rate(1.0));
+    reversed.reverse();
+    CHECK_THROWS_AS(reversed.set_flow(ShearFlow::imposed_stress(sigma)), InvalidParameter);
+}

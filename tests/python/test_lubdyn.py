@@ -226,3 +226,15 @@ def test_oscillation_from_python(tmp_path):
     assert list(cycles["cycle"]) == [0, 1] and np.all(cycles["G_loss"] > 0)
     with pytest.raises(ValueError, match="cycles"):
         lubdyn.ShearRun(out=tmp_path / "refused", **dict(SMALL, cycles=2))
+
+
+def test_a_protocol_from_python(tmp_path):
+    protocol = tmp_path / "steps.toml"
+    protocol.write_text("[[segment]]\nrate = 0.5\nstrain = 0.01\n[[segment]]\nstress = 1\nstrain = 0.01\n")
+    run = lubdyn.ShearRun(out=tmp_path / "run", **dict(SMALL, mu=0.0, repulsion=1.0, every=0.005, protocol=protocol,
+                                                       strain=None))
+    assert run.options["strain"] == 0.02
+    run.run()
+    columns = run.columns()
+    assert columns[-1] == "segment" and list(run.rows[:, -1]) == [0, 0, 0, 1, 1]
+    np.testing.assert_allclose(run.rows[3:, columns.index("shear_stress")], 1.0, rtol=1e-9)

@@ -392,6 +392,13 @@ public:
     const C& contact_law() const { return contact_; }
     const P& pair_force_law() const { return pair_force_; }
     const ShearFlow& flow() const { return flow_; }
+    /// \brief Another controlled quantity from the next solve on (a protocol's next segment);
+    /// stress control's record of the rate's changes starts again.
+    void set_flow(const ShearFlow& flow) {
+        flow_ = flow;
+        inverse_rate_ = 0.0;
+        rate_changes_ = 0;
+    }
     const Solver& velocity_solver() const { return solver_; }
     /// \brief Where the solves so far spent their time.
     PhaseTimes times() const {

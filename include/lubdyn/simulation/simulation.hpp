@@ -272,6 +272,20 @@ public:
         solve(solution_.tau_time, 1.0);
     }
 
+    /// \brief Imposes another rate or stress from here on (a flow protocol's next segment) and
+    /// solves the same state again: the same configuration and contact states, the velocities of
+    /// the new flow. With linearly implicit springs the step they are solved for stays the same
+    /// in time. The units are the force scale's (ShearFlow), so a run with one changes its rate
+    /// or stress this way; a reversed flow cannot go under stress control.
+    /// \throws InvalidParameter for stress control of a reversed flow.
+    void set_flow(const ShearFlow& flow) {
+        require_parameter(!(flow.stress_controlled() && state_.config.box.direction() < 0), "direction",
+                          state_.config.box.direction(), "1 under stress control (a reversed flow is rate-controlled)");
+        const double planned = flow.stress_controlled() ? solution_.rate : flow.imposed_rate();
+        system_.set_flow(flow);
+        solve(solution_.tau_time * planned, planned);
+    }
+
     // --- stepping --------------------------------------------------------------------------
     /// \brief One step of at most `max_dt`; returns Δt.
     /// \throws NumericalError if the velocities stop being finite; the state is then as it
