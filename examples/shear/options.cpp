@@ -150,7 +150,8 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
             err << e.what() << '\n';
             return 1;
         }
-        if (strain->count() == 0) {
+        if (strain->count() == 0) {  // to the protocol's end: its total from a start at strain 0
+            p.to_protocol_end = true;
             p.strain = 0.0;
             for (const auto& g : p.segments) p.strain += g.strain;
         }

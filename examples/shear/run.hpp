@@ -76,6 +76,12 @@ inline std::size_t segment_at(const std::vector<ProtocolSegment>& segments, doub
     return segments.size() - 1;
 }
 
+// The segment whose flow a state at accumulated strain g has: at a boundary the one that ends
+// there (its row is that segment's state; the next one begins with the next step).
+inline std::size_t state_segment(const std::vector<ProtocolSegment>& segments, double g, double tolerance) {
+    return g > tolerance ? segment_at(segments, g - 2.0 * tolerance, tolerance) : 0;
+}
+
 inline lubdyn::ShearFlow flow_of(const ProtocolSegment& g) {
     return g.stress ? lubdyn::ShearFlow::imposed_stress(g.value) : lubdyn::ShearFlow::imposed_rate(g.value);
 }
@@ -371,6 +377,7 @@ public:
         if (!p_.segments.empty() && segment_at(sim_.strain()) != segment_) {
             segment_ = segment_at(sim_.strain());
             sim_.set_flow(flow_of(p_.segments[segment_]));
+            held_in_a_row_ = 0;  // a jam is the new stress's to show
             measure_state();
         }
         const double stop = std::min(next_output_ * p_.every, target_);
@@ -525,8 +532,8 @@ public:
 
     void write_checkpoint(const std::filesystem::path& path) const override {
         std::vector<lubdyn::io::SeriesRecord> more;
-        if (cycle_) {  // the cycle in progress: its start, then its samples
-            std::vector<double> c = {cycle_start_};
+        if (cycle_) {  // the cycle in progress: its start, its amplitude, then its samples
+            std::vector<double> c = {cycle_start_, oscillation_->amplitude};
             for (double v : cycle_->state()) c.push_back(v);
             more.push_back({"cycle", std::move(c)});
         }
@@ -559,9 +566,21 @@ private:
         phases_before_ = sim_.times();
         const double start = sim_.strain();
         target_ = start + p_.strain;
-        steady_from_ = start + (p_.steady_from >= 0.0 ? p_.steady_from : 0.5 * p_.strain);
+        const double rounding = 1e-12 * std::max(1.0, start);
+        if (p_.cycles > 0) {  // N whole cycles from the first one that starts here or after
+            const double period = 4.0 * p_.oscillate;
+            target_ = period * (std::ceil((start - rounding) / period) + p_.cycles);
+        }
+        if (p_.to_protocol_end) {  // --strain not given: to the protocol's end
+            target_ = 0.0;
+            for (const auto& g : p_.segments) target_ += g.strain;
+            lubdyn::require_parameter(target_ > start + rounding, "protocol", p_.protocol,
+                                      "a protocol that ends after the start's strain " + json_number(start) +
+                                          " (it ends at " + json_number(target_) + "; give --strain to run on in its last segment)");
+        }
+        steady_from_ = start + (p_.steady_from >= 0.0 ? p_.steady_from : 0.5 * (target_ - start));
         tolerance_ = 1e-12 * std::max(1.0, std::abs(target_));
-        segment_ = p_.segments.empty() ? 0 : segment_at(start);
+        segment_ = p_.segments.empty() ? 0 : state_segment(p_.segments, start, tolerance_);
         // A target on the output grid within rounding is the grid's strain (6 × 0.025, not 0.15),
         // so that a run stopped there and continued reaches the rows at the same strains.
         const double on_grid = std::round(target_ / p_.every) * p_.every;
@@ -572,7 +591,11 @@ private:
         require_writable(p_.out);
         if (p_.oscillate > 0.0) {
             oscillation_ = lubdyn::OscillatoryShear{.amplitude = p_.oscillate};
-            lubdyn::require_parameter(sim_.direction() == oscillation_->direction(start, tolerance_), "oscillate", p_.oscillate,
+            // At a turning point a state may have turned already (a run that stopped in the
+            // first step back): it does not turn again.
+            const bool turned = oscillation_->turns_at(start, tolerance_) && sim_.direction() == -oscillation_->direction(start, tolerance_);
+            if (turned) reversed_at_ = start;
+            lubdyn::require_parameter(turned || sim_.direction() == oscillation_->direction(start, tolerance_), "oscillate", p_.oscillate,
                                       "an amplitude whose flow direction at the start's accumulated strain " + json_number(start) +
                                           " is the start's (" + std::to_string(sim_.direction()) +
                                           "): forward over [0, g0] and [3 g0, 4 g0] of each cycle 4 g0 from strain 0");
@@ -699,6 +722,21 @@ private:
             "samples"};
         return names;
     }
+    // The rows of a CSV text without its header, as numbers (null: NaN).
+    static std::vector<std::vector<double>> csv_numbers(const std::string& text) {
+        std::vector<std::vector<double>> rows;
+        std::istringstream lines(text);
+        for (std::string line; std::getline(lines, line);) {
+            std::vector<double> row;
+            for (std::istringstream cells(line); cells.good();) {
+                std::string cell;
+                std::getline(cells, cell, ',');
+                row.push_back(cell == "null" ? std::nan("") : std::strtod(cell.c_str(), nullptr));
+            }
+            rows.push_back(std::move(row));
+        }
+        return rows;
+    }
     static std::string csv_header(const std::vector<std::string>& names) {
         std::string header;
         for (const auto& c : names) header += (header.empty() ? "" : ",") + c;
@@ -715,23 +753,19 @@ private:
         std::size_t count = 0;
         const bool kept = p_.append && std::filesystem::exists(out("oscillation.csv"));
         const std::string rows = kept ? rows_before(out("oscillation.csv"), header, start + tolerance_, count) : "";
-        std::istringstream lines(rows);
-        for (std::string line; std::getline(lines, line);) {
-            std::vector<double> row;
-            for (std::istringstream cells(line); cells.good();) {
-                std::string cell;
-                std::getline(cells, cell, ',');
-                row.push_back(std::strtod(cell.c_str(), nullptr));
-            }
-            cycles_.push_back(std::move(row));
-        }
+        cycles_ = csv_numbers(rows);
         lubdyn::io::write_file(out("oscillation.csv"), header + '\n' + rows);
         cycles_csv_.open(out("oscillation.csv"), std::ios::app);
         if (!cycles_csv_) throw std::runtime_error(out("oscillation.csv").string() + ": cannot open for writing");
         const auto* stored = p_.append ? resumed.find_series("cycle") : nullptr;
-        if (stored && !stored->values.empty() && stored->values[0] <= start + tolerance_ && start - stored->values[0] < period) {
+        if (stored && stored->values.size() >= 2 && stored->values[1] != oscillation_->amplitude) {
+            std::fprintf(stderr, "lubdyn-shear: note: the checkpoint's cycle in progress (amplitude %g) is not continued: this "
+                         "run's amplitude is %g; its cycles start at strain %g\n", stored->values[1], oscillation_->amplitude,
+                         cycle_start_);
+        } else if (stored && stored->values.size() >= 2 && stored->values[0] <= start + tolerance_ &&
+                   start - stored->values[0] < period) {
             cycle_start_ = stored->values[0];
-            cycle_->restore(std::span<const double>(stored->values).subspan(1));
+            cycle_->restore(std::span<const double>(stored->values).subspan(2));
             // The checkpoint's state is its cycle's last sample already.
             if (!cycle_->empty() && std::abs(cycle_->last_strain() - (start - cycle_start_)) <= tolerance_) return;
         }
@@ -747,7 +781,7 @@ private:
         if (g < cycle_start_ - tolerance_) return;  // before the first whole cycle
         const std::vector<double> values = cycle_values(now_);
         if (g - cycle_start_ < period - tolerance_) {
-            cycle_->add(std::max(0.0, g - cycle_start_), values);
+            cycle_->add(g - cycle_start_ <= tolerance_ ? 0.0 : g - cycle_start_, values);  // the start's strain may be an ulp off
             return;
         }
         cycle_->add(period, values);
@@ -811,18 +845,9 @@ private:
     std::string protocol_summary() const {
         if (p_.segments.empty()) return "";
         std::ifstream in(out("rheology.csv"));
-        std::string line;
-        std::getline(in, line);
-        std::vector<std::vector<double>> rows;
-        while (std::getline(in, line)) {
-            std::vector<double> row;
-            for (std::istringstream cells(line); cells.good();) {
-                std::string cell;
-                std::getline(cells, cell, ',');
-                row.push_back(std::strtod(cell.c_str(), nullptr));
-            }
-            rows.push_back(std::move(row));
-        }
+        std::string header;
+        std::getline(in, header);
+        const auto rows = csv_numbers(std::string(std::istreambuf_iterator<char>(in), {}));
         const auto names = row_names();
         auto column = [&](const char* name) { return std::find(names.begin(), names.end(), name) - names.begin(); };
         std::ostringstream j;
@@ -885,8 +910,10 @@ private:
     bool overlap_warned_ = false, finished_ = false, write_failed_ = false;
 };
 
-template <int D, class Model>
-std::unique_ptr<Run> make_run_of(const Params& p) {
+// The run's schedule: every strain that must lie on the output grid k × every does, to 1e-9 of
+// every, and the flow's history is one the driver runs. `snapped_to_grid` then makes those
+// strains the grid's own, so that the run's rounding (1e-12 of the strain) finds them.
+inline void check_schedule(const Params& p) {
     using namespace lubdyn;
     require_non_negative("mu", p.mu);
     require_in_range("every", p.every, 0.0, 1e6);
@@ -897,6 +924,9 @@ std::unique_ptr<Run> make_run_of(const Params& p) {
                           "0 or a multiple of --every (" + json_number(p.every) + ")");
     }
     require_positive("strain", p.strain);
+    // The grid's rounding (1e-12 of the strain) must stay far below its spacing.
+    require_parameter(p.every >= 1e-9 * std::max(1.0, p.strain), "every", p.every,
+                      ">= 1e-9 x the strain (" + json_number(p.strain) + "), so that rows and turning points are told apart");
     auto on_grid = [&](double g) { return std::abs(g / p.every - std::round(g / p.every)) < 1e-9; };
     for (double g : p.reverse_at) {
         require_parameter(std::isfinite(g) && g > 0.0 && on_grid(g), "reverse-at", g,
@@ -928,6 +958,24 @@ std::unique_ptr<Run> make_run_of(const Params& p) {
                               p.segments[k].strain, "a multiple of --every (" + json_number(p.every) + ")");
         }
     }
+}
+
+inline Params snapped_to_grid(Params p) {
+    auto snap = [&](double& g) { g = std::round(g / p.every) * p.every; };
+    snap(p.dump);
+    snap(p.reverse_every);
+    snap(p.oscillate);
+    for (double& g : p.reverse_at) snap(g);
+    for (auto& g : p.segments) snap(g.strain);
+    if (p.cycles > 0 && p.oscillate > 0.0) p.strain = 4.0 * p.oscillate * p.cycles;
+    return p;
+}
+
+template <int D, class Model>
+std::unique_ptr<Run> make_run_of(const Params& given) {
+    using namespace lubdyn;
+    check_schedule(given);
+    const Params p = snapped_to_grid(given);
     require_parameter(p.threads >= 1, "threads", p.threads, ">= 1");
     require_parameter(p.jammed_after >= 1, "jammed-after", p.jammed_after, ">= 1 (steps)");
     const double kt = p.kt < 0.0 ? 0.5 * p.kn : p.kt;
@@ -968,7 +1016,7 @@ std::unique_ptr<Run> make_run_of(const Params& p) {
         // A protocol's flow at the start is that of the segment its clock is in.
         const double clock = config.box.strain();
         const ShearFlow flow =
-            p.segments.empty() ? steady_flow : flow_of(p.segments[segment_at(p.segments, clock, 1e-12 * std::max(1.0, clock))]);
+            p.segments.empty() ? steady_flow : flow_of(p.segments[state_segment(p.segments, clock, 1e-12 * std::max(1.0, clock))]);
         const SimulationOptions options{.skin = p.skin, .flow = flow, .threads = p.threads};
         using Sim = decltype(Simulation(std::move(config), lub, contact, scheme, control, SelectedSolver(solver_options(p)),
                                         options, repulsion));

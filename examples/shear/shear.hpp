@@ -59,6 +59,7 @@ struct Params {
     // scale; instead of --rate or --stress).
     std::string protocol;
     std::vector<ProtocolSegment> segments;
+    bool to_protocol_end = false;  // --strain not given: run to the protocol's end
     double steady_from = -1.0;  // < 0: strain/2
     double sample = -1.0;       // strain between samples of the averages; < 0: every/10, 0: each step
     int threads = 1;

@@ -165,7 +165,25 @@ def errors(shear, work):
     run(shear, resume + ["--oscillate", "0.025", "--out", os.path.join(work, "from_steady")])
     if len(table(os.path.join(work, "from_steady", "oscillation.csv"))) != 1:
         fail("a run continued into oscillation at a cycle's start did not write its cycle")
-    print("check_oscillation: bad input refused, naming the parameter")
+    # An oscillation from a checkpoint whose strain is a cycle's start up to rounding (5 x 0.021),
+    # then N whole cycles with --cycles N from a checkpoint mid-cycle.
+    small = ["--n", "30", "--phi", "0.4", "--mu", "0", "--solver", "direct", "--quiet", "--every", "0.021"]
+    run(shear, small + ["--oscillate", "0.21", "--strain", "0.105", "--out", os.path.join(work, "c3")])
+    for name, start, cycles in (("c4", "c3", "1"), ("c5", "c4", "2")):
+        run(shear, small + ["--checkpoint", os.path.join(work, start, "checkpoint.lubdyn"), "--oscillate", "0.21",
+                            "--cycles", cycles, "--out", os.path.join(work, name)])
+    if [len(table(os.path.join(work, k, "oscillation.csv"))) for k in ("c4", "c5")] != [1, 2]:
+        fail("--cycles N from a checkpoint mid-cycle did not write N whole cycles")
+    # An amplitude on the grid to 1e-9 of --every is the grid's: the flow turns there.
+    r = run(shear, small + ["--oscillate", "0.210000000005", "--cycles", "1", "--out", os.path.join(work, "near")])
+    if [t["direction"] for t in table(os.path.join(work, "near", "rheology.csv"))][10:12] != [1, -1]:
+        fail("an amplitude within 1e-9 of the grid did not turn the flow at the grid's strain")
+    # --append with another amplitude does not join the checkpoint's cycle to its own.
+    r = run(shear, small + ["--checkpoint", os.path.join(work, "c4", "checkpoint.lubdyn"), "--append", "--oscillate", "0.105",
+                            "--strain", "0.42", "--out", os.path.join(work, "c4")])
+    if "not continued" not in r.stderr:
+        fail(f"--append with another amplitude: {r.stderr}")
+    print("check_oscillation: bad input refused, naming the parameter; cycles from checkpoints, amplitudes near the grid")
 
 
 def main():

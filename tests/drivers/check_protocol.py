@@ -84,14 +84,25 @@ def composition(shear, work):
 
 
 def restart(shear, work, protocol, whole):
-    part = os.path.join(work, "part")
-    run(shear, SCENE + ["--protocol", protocol, "--strain", "0.15", "--out", part])
-    run(shear, SCENE + ["--protocol", protocol, "--checkpoint", os.path.join(part, "checkpoint.lubdyn"), "--append",
-                        "--strain", "0.15", "--out", part])
-    with open(os.path.join(part, "rheology.csv")) as f, open(os.path.join(whole, "rheology.csv")) as g:
-        if f.read() != g.read():
-            fail("a protocol run continued mid-segment does not write the uninterrupted run's rows")
-    print("check_protocol: a run continued mid-segment writes the uninterrupted run's rows byte for byte")
+    for stop in ("0.15", "0.1"):  # mid-segment; at a boundary, whose row is the ending segment's state
+        part = os.path.join(work, f"part_{stop}")
+        run(shear, SCENE + ["--protocol", protocol, "--strain", stop, "--out", part])
+        run(shear, SCENE + ["--protocol", protocol, "--checkpoint", os.path.join(part, "checkpoint.lubdyn"), "--append",
+                            "--out", part])
+        for name in ("rheology.csv",):
+            with open(os.path.join(part, name)) as f, open(os.path.join(whole, name)) as g:
+                if f.read() != g.read():
+                    fail(f"a protocol run continued at strain {stop} does not write the uninterrupted run's rows")
+        summary = json.load(open(os.path.join(part, "summary.json")))["protocol"]["segments"]
+        if summary != json.load(open(os.path.join(whole, "summary.json")))["protocol"]["segments"]:
+            fail(f"a protocol run continued at strain {stop}: its summary's segments differ")
+    # A checkpoint past the protocol's end, without --strain, has nothing to run.
+    r = run(shear, SCENE + ["--protocol", protocol, "--checkpoint", os.path.join(whole, "checkpoint.lubdyn"), "--out",
+                            os.path.join(work, "past")], ok=False)
+    if r.returncode == 0 or "ends after the start" not in r.stderr:
+        fail(f"a protocol resumed past its end: {r.returncode} {r.stderr}")
+    print("check_protocol: runs continued mid-segment and at a boundary (without --strain: to the protocol's end) write "
+          "the uninterrupted run's rows and summary")
 
 
 def errors(shear, work, protocol):

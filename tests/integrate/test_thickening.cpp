@@ -252,14 +252,16 @@ TEMPLATE_TEST_CASE("stress control: a restart from what a checkpoint holds conti
     CHECK(a.rate() == b.rate());
 }
 
-TEST_CASE("set_flow: a new rate or stress solves the same state again, as a simulation built with it does", "[thickening]") {
+TEMPLATE_TEST_CASE("set_flow: a new rate or stress solves the same state again, as a simulation built with it does",
+                   "[thickening]", Euler, LinearlyImplicitEuler) {
     const auto config = init::random_bidisperse<3>({.n = 40, .phi = 0.5, .seed = 57});
     const Coulomb law{.kn = 2e3, .kt = 1e3, .mu = 1.0, .critical_load = 0.5};
     const ExponentialRepulsion rep{.amplitude = 1.0, .debye_length = 0.05};
     auto make = [&](const ShearFlow& flow) {
-        return Simulation(config, lub, law, Euler{}, MaxDisplacement{.d_max = 1e-3}, CholmodSolver{},
+        return Simulation(config, lub, law, TestType{}, MaxDisplacement{.d_max = 1e-3}, CholmodSolver{},
                           SimulationOptions{.flow = flow}, rep);
     };
+    // The state's own velocities (model_solution): with implicit springs independent of the step.
     auto sim = make(ShearFlow::imposed_rate(0.5));
     sim.set_flow(ShearFlow::imposed_rate(2.0));
     const auto fresh = make(ShearFlow::imposed_rate(2.0));
