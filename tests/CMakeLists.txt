@@ -79,12 +79,9 @@ if(TARGET lubdyn-shear)
 endif()
 
 if(TARGET lubdyn-shear)
-  add_test(NAME shear_oscillation
-           COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_oscillation.py $<TARGET_FILE:lubdyn-shear>
-                   ${CMAKE_CURRENT_BINARY_DIR}/shear_oscillation ${PROJECT_SOURCE_DIR}/scripts/lissajous)
-  add_test(NAME shear_protocol
-           COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_protocol.py $<TARGET_FILE:lubdyn-shear>
-                   ${CMAKE_CURRENT_BINARY_DIR}/shear_protocol)
+  add_test(NAME shear_histories
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_histories.py $<TARGET_FILE:lubdyn-shear>
+                   ${CMAKE_CURRENT_BINARY_DIR}/shear_histories ${PROJECT_SOURCE_DIR}/scripts/lissajous)
 endif()
 
 if(TARGET lubdyn-shear)

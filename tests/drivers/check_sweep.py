@@ -64,6 +64,18 @@ def write(path, text):
         f.write(text)
 
 
+def interrupted(exe, args, path, lines=4):
+    """Runs lubdyn-sweep with `args` and sends it SIGINT once `path` has `lines` lines; its exit
+    code, stdout and stderr."""
+    p = subprocess.Popen([exe] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300  # generous: the sanitizer build is much slower
+    while time.time() < deadline and not (os.path.exists(path) and len(read(path).splitlines()) >= lines):
+        time.sleep(0.02)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=120)
+    return p.returncode, out, err
+
+
 def close(expected, found, what):
     """The same rows and counts, and the means of the main observables within 1e-6 (relative)."""
     rows = lambda text: [line.split(",") for line in text.splitlines()]
@@ -130,15 +142,10 @@ def main():
 
     # Interrupted inside the first task, then resumed.
     b = os.path.join(work, "b")
-    p = subprocess.Popen([exe, tiny] + root("b"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     csv = os.path.join(b, "phi0.45_mu1_kn100000_seed1", "rheology.csv")
-    deadline = time.time() + 300  # generous: the sanitizer build is much slower
-    while time.time() < deadline and not (os.path.exists(csv) and len(read(csv).splitlines()) >= 4):
-        time.sleep(0.02)
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=120)
-    if p.returncode != 130 or "interrupted at strain" not in out:
-        fail(f"SIGINT: exit {p.returncode}, expected 130 and an interrupted task: {out} {err}")
+    code, out, err = interrupted(exe, [tiny] + root("b"), csv)
+    if code != 130 or "interrupted at strain" not in out:
+        fail(f"SIGINT: exit {code}, expected 130 and an interrupted task: {out} {err}")
     r = sweep(exe, [tiny, "--list"] + root("b"))
     if "interrupted at strain" not in r.stdout or "pending" not in r.stdout:
         fail(f"--list after the interruption: {r.stdout}")
@@ -161,16 +168,11 @@ def main():
     rated = os.path.join(work, "rated.toml")
     write(rated, TINY.replace("seed = {from = 1, to = 2}", "seed = 1\ncritical-load = 1\nrate = 0.1\nscale-stiffness = true")
           % "0.45")
-    p = subprocess.Popen([exe, rated] + root("r"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     csv = os.path.join(work, "r", "phi0.45_mu1_kn100000_seed1", "rheology.csv")
-    deadline = time.time() + 300
-    while time.time() < deadline and not (os.path.exists(csv) and len(read(csv).splitlines()) >= 4):
-        time.sleep(0.02)
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=120)
+    code, out, err = interrupted(exe, [rated] + root("r"), csv)
     at = float(out.split("interrupted at strain ")[1].split()[0]) if "interrupted at strain " in out else float("nan")
-    if p.returncode != 130 or not 0.0 < at < 0.3:
-        fail(f"SIGINT with a force scale: exit {p.returncode}, expected 130 at a strain below 0.3: {out} {err}")
+    if code != 130 or not 0.0 < at < 0.3:
+        fail(f"SIGINT with a force scale: exit {code}, expected 130 at a strain below 0.3: {out} {err}")
     r = sweep(exe, [rated] + root("r"))
     last = float(read(csv).splitlines()[-1].split(",")[0])
     if r.returncode != 0 or "resumed at strain" not in r.stdout or abs(last - 0.3) > 1e-9:
@@ -182,17 +184,12 @@ def main():
     oscillating = os.path.join(work, "oscillating.toml")
     write(oscillating, TINY.replace("strain = 0.3\n", "").replace("every = 0.02", "every = 0.01\noscillate = 0.01\ncycles = 150")
           .replace("seed = {from = 1, to = 2}", "seed = 1") % "0.45")
-    p = subprocess.Popen([exe, oscillating] + root("o"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     cycles = os.path.join(work, "o", "phi0.45_mu1_kn100000_seed1", "oscillation.csv")
-    deadline = time.time() + 300
-    while time.time() < deadline and not (os.path.exists(cycles) and len(read(cycles).splitlines()) >= 4):
-        time.sleep(0.02)
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=120)
+    code, out, err = interrupted(exe, [oscillating] + root("o"), cycles)
     r = sweep(exe, [oscillating] + root("o"))
     numbers = [int(float(line.split(",")[1])) for line in read(cycles).splitlines()[1:]]
-    if p.returncode != 130 or r.returncode != 0 or "resumed at strain" not in r.stdout or numbers != list(range(150)):
-        fail(f"an oscillation's task interrupted ({p.returncode} {out}) and resumed ({r.returncode} {r.stdout} "
+    if code != 130 or r.returncode != 0 or "resumed at strain" not in r.stdout or numbers != list(range(150)):
+        fail(f"an oscillation's task interrupted ({code} {out}) and resumed ({r.returncode} {r.stdout} "
              f"{r.stderr}): cycles {numbers}")
     print("check_sweep: an oscillation's task interrupted and resumed writes each of its 150 cycles once")
 
