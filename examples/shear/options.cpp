@@ -54,8 +54,8 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
         ->excludes(rate);
     app.add_option("--protocol", p.protocol,
                    "a TOML file of [[segment]] tables, each a rate = (F0/(6 pi eta0 a^2)) or a stress = (F0/a^2) held "
-                   "for strain = (accumulated), one after the other from strain 0 (needs --repulsion or --critical-load; "
-                   "docs/histories.md); --strain defaults to their total")
+                   "for strain = (accumulated) or time = (6 pi eta0 a^2/F0), one after the other from strain 0 (needs "
+                   "--repulsion or --critical-load; docs/histories.md); --strain defaults to their total strain")
         ->excludes(rate)
         ->excludes("--stress")
         ->default_str("none");
@@ -151,9 +151,15 @@ std::optional<int> parse_options(int argc, const char* const* argv, Params& p, s
             return 1;
         }
         if (strain->count() == 0) {  // to the protocol's end: its total from a start at strain 0
-            p.to_protocol_end = true;
             p.strain = 0.0;
-            for (const auto& g : p.segments) p.strain += g.strain;
+            for (const auto& g : p.segments) {
+                if (g.time > 0.0) {
+                    err << "--protocol " << p.protocol << ": a protocol with segments of time needs --strain (how far to run)\n";
+                    return 1;
+                }
+                p.strain += g.strain;
+            }
+            p.to_protocol_end = true;
         }
     }
     if (dmax->count() == 0) p.dmax = default_dmax(p.integrator == "implicit", p.stress > 0.0, p.kn);

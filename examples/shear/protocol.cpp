@@ -32,8 +32,8 @@ std::vector<ProtocolSegment> read_protocol(const std::filesystem::path& file) {
         const auto& t = *list->at(n).as_table();
         const std::string where = "segment " + std::to_string(n + 1);
         for (const auto& [k, v] : t) {
-            if (k != "rate" && k != "stress" && k != "strain") {
-                throw fail(where + ": unknown key '" + std::string(k.str()) + "' (rate or stress, and strain)");
+            if (k != "rate" && k != "stress" && k != "strain" && k != "time") {
+                throw fail(where + ": unknown key '" + std::string(k.str()) + "' (rate or stress, and strain or time)");
             }
         }
         auto number = [&](const char* key) -> std::optional<double> {
@@ -43,10 +43,13 @@ std::vector<ProtocolSegment> read_protocol(const std::filesystem::path& file) {
             if (!v || !(*v > 0.0) || !std::isfinite(*v)) throw fail(where + ": " + key + " must be a finite number > 0");
             return v;
         };
-        const auto rate = number("rate"), stress = number("stress"), strain = number("strain");
+        const auto rate = number("rate"), stress = number("stress"), strain = number("strain"), time = number("time");
         if (rate.has_value() == stress.has_value()) throw fail(where + ": give rate or stress, one of them");
-        if (!strain) throw fail(where + ": no strain (its length in accumulated strain)");
-        segments.push_back({.stress = stress.has_value(), .value = stress ? *stress : *rate, .strain = *strain});
+        if (strain.has_value() == time.has_value()) {
+            throw fail(where + ": give strain (its length in accumulated strain) or time (in 6 pi eta0 a^2/F0), one of them");
+        }
+        segments.push_back({.stress = stress.has_value(), .value = stress ? *stress : *rate, .strain = strain.value_or(0.0),
+                            .time = time.value_or(0.0)});
     }
     return segments;
 #else
@@ -59,7 +62,9 @@ std::string protocol_text(const std::vector<ProtocolSegment>& segments) {
     std::ostringstream s;
     s.precision(std::numeric_limits<double>::max_digits10);
     for (std::size_t k = 0; k < segments.size(); ++k) {
-        s << (k > 0 ? "," : "") << (segments[k].stress ? "stress:" : "rate:") << segments[k].value << ':' << segments[k].strain;
+        const auto& g = segments[k];
+        s << (k > 0 ? "," : "") << (g.stress ? "stress:" : "rate:") << g.value << (g.time > 0.0 ? ":time:" : ":strain:")
+          << (g.time > 0.0 ? g.time : g.strain);
     }
     return segments.empty() ? "none" : s.str();
 }

@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -65,21 +66,51 @@ inline std::vector<lubdyn::io::ParameterRecord> run_parameters(const Params& p, 
             {"skin", json_number(p.skin)},        {"threads", std::to_string(p.threads)}};
 }
 
-// A protocol's segment of a step from accumulated strain g: the one whose span [from, to) holds
-// it (the last one on from its end).
-inline std::size_t segment_at(const std::vector<ProtocolSegment>& segments, double g, double tolerance) {
-    double end = 0.0;
-    for (std::size_t k = 0; k < segments.size(); ++k) {
-        end += segments[k].strain;
-        if (g < end - tolerance) return k;
-    }
-    return segments.size() - 1;
-}
+// Where a run is in its protocol: the segment its state has, where that segment began
+// (accumulated strain and time), and the accumulated strain at which each earlier one ended.
+struct ProtocolPosition {
+    std::size_t segment = 0;
+    double from_strain = 0.0, from_time = 0.0;
+    std::vector<double> ends;
 
-// The segment whose flow a state at accumulated strain g has: at a boundary the one that ends
-// there (its row is that segment's state; the next one begins with the next step).
-inline std::size_t state_segment(const std::vector<ProtocolSegment>& segments, double g, double tolerance) {
-    return g > tolerance ? segment_at(segments, g - 2.0 * tolerance, tolerance) : 0;
+    std::vector<double> state() const {
+        std::vector<double> s = {static_cast<double>(segment), from_strain, from_time};
+        s.insert(s.end(), ends.begin(), ends.end());
+        return s;
+    }
+};
+
+// The position of a run that starts from `start` at accumulated strain `clock`: its
+// checkpoint's (the "protocol" series), else at strain 0 the first segment, else, for segments
+// of strain, the one the clock is in (at a boundary the one that ends there: its row is that
+// segment's state, and the next one begins with the next step).
+// \throws InvalidParameter where these segments cannot say (a checkpoint of another protocol,
+// a segment of time begun before a checkpoint that did not record it)
+inline ProtocolPosition protocol_position(const std::vector<ProtocolSegment>& segments,
+                                          const lubdyn::io::CheckpointRecord& start, double clock) {
+    if (const auto* stored = start.find_series("protocol"); stored && stored->values.size() >= 3) {
+        const auto& v = stored->values;
+        ProtocolPosition q{static_cast<std::size_t>(v[0]), v[1], v[2], {v.begin() + 3, v.end()}};
+        lubdyn::require_parameter(q.segment < segments.size() && q.ends.size() == q.segment, "protocol checkpoint segment", v[0],
+                                  "a segment of this protocol (the checkpoint's run had another)");
+        return q;
+    }
+    ProtocolPosition q;
+    q.from_time = start.clock ? start.clock->time : 0.0;
+    const double tolerance = 1e-12 * std::max(1.0, clock);
+    if (!(clock > tolerance)) return q;
+    double end = 0.0;
+    for (std::size_t k = 0; k + 1 < segments.size() && segments[k].time == 0.0; ++k) {
+        end += segments[k].strain;
+        if (clock <= end + tolerance) break;
+        q.ends.push_back(end);
+        q.segment = k + 1;
+        q.from_strain = end;
+    }
+    lubdyn::require_parameter(segments[q.segment].time == 0.0 && (q.segment + 1 == segments.size() || clock <= end + tolerance),
+                              "protocol", "segments of time",
+                              "a start at strain 0 or from this protocol's own checkpoints (they hold when each segment began)");
+    return q;
 }
 
 inline lubdyn::ShearFlow flow_of(const ProtocolSegment& g) {
@@ -373,15 +404,19 @@ public:
             reversed_at_ = sim_.strain();
             measure_state();
         }
-        // A protocol's segment boundary: its row is the state under the segment that ends.
-        if (!p_.segments.empty() && segment_at(sim_.strain()) != segment_) {
-            segment_ = segment_at(sim_.strain());
-            sim_.set_flow(flow_of(p_.segments[segment_]));
+        // A protocol's segment that is over gives way to the next one before the next step (a
+        // boundary on the output grid has its row: the state under the segment that ended).
+        if (segment_over()) {
+            protocol_.ends.push_back(sim_.strain());
+            ++protocol_.segment;
+            protocol_.from_strain = sim_.strain();
+            protocol_.from_time = sim_.time();
+            sim_.set_flow(flow_of(p_.segments[protocol_.segment]));
             held_in_a_row_ = 0;  // a jam is the new stress's to show
             measure_state();
         }
         const double stop = std::min(next_output_ * p_.every, target_);
-        sim_.step(stop - sim_.strain());
+        sim_.step(std::min(stop, segment_end()) - sim_.strain());
         ++state_id_;
         held_in_a_row_ = sim_.rate_held() ? held_in_a_row_ + 1 : 0;
         held_steps_ += sim_.rate_held();
@@ -537,6 +572,7 @@ public:
             for (double v : cycle_->state()) c.push_back(v);
             more.push_back({"cycle", std::move(c)});
         }
+        if (!p_.segments.empty()) more.push_back({"protocol", protocol_.state()});
         lubdyn::io::write_checkpoint(path, checkpoint_of(sim_, parameters_, avg_, angular_, std::move(more)));
     }
     void write_config(const std::filesystem::path& path) const override {
@@ -580,7 +616,7 @@ private:
         }
         steady_from_ = start + (p_.steady_from >= 0.0 ? p_.steady_from : 0.5 * (target_ - start));
         tolerance_ = 1e-12 * std::max(1.0, std::abs(target_));
-        segment_ = p_.segments.empty() ? 0 : state_segment(p_.segments, start, tolerance_);
+        if (!p_.segments.empty()) protocol_ = protocol_position(p_.segments, resumed, start);
         // A target on the output grid within rounding is the grid's strain (6 × 0.025, not 0.15),
         // so that a run stopped there and continued reaches the rows at the same strains.
         const double on_grid = std::round(target_ / p_.every) * p_.every;
@@ -677,7 +713,7 @@ private:
             const double phase = oscillation_->elapsed_phase(sim_.strain(), tolerance_);
             row.insert(row.end(), {phase, std::cos(phase)});
         }
-        if (!p_.segments.empty()) row.push_back(static_cast<double>(segment_));
+        if (!p_.segments.empty()) row.push_back(static_cast<double>(protocol_.segment));
         for (std::size_t k = 0; k < row.size(); ++k) csv_ << (k > 0 ? "," : "") << json_number(row[k]);
         csv_ << '\n';
         csv_.flush();
@@ -837,7 +873,23 @@ private:
     }
 
     // --- flow protocols (--protocol) ---------------------------------------------------------
-    std::size_t segment_at(double g) const { return shear::segment_at(p_.segments, g, tolerance_); }
+    // Whether the protocol's current segment is over (its strain or its time run; the last one
+    // never is: it holds).
+    bool segment_over() const {
+        if (protocol_.segment + 1 >= p_.segments.size()) return false;
+        const auto& g = p_.segments[protocol_.segment];
+        if (g.time == 0.0) return sim_.strain() >= protocol_.from_strain + g.strain - tolerance_;
+        const double end = protocol_.from_time + g.time;
+        return sim_.time() >= end - 1e-12 * std::max(1.0, std::abs(end));
+    }
+    // The accumulated strain where the current segment ends on the next step's path: its strain,
+    // or its time at the rate the step moves with (infinite for the last segment).
+    double segment_end() const {
+        if (protocol_.segment + 1 >= p_.segments.size()) return std::numeric_limits<double>::infinity();
+        const auto& g = p_.segments[protocol_.segment];
+        if (g.time == 0.0) return protocol_.from_strain + g.strain;
+        return sim_.strain() + std::max(0.0, protocol_.from_time + g.time - sim_.time()) * sim_.solution().rate;
+    }
 
     // summary.json's "protocol": per segment its flow, span and, over its second half, the
     // means of the rows' eta_r, shear stress and rate with blocking errors (rheology.csv as
@@ -853,11 +905,15 @@ private:
         std::ostringstream j;
         j << ",\n  \"protocol\": {\"file\": " << json_string(p_.protocol)
           << ", \"error\": \"standard error by blocking over the rows of each segment's second half\", \"segments\": [\n";
-        double from = 0.0;
         for (std::size_t k = 0; k < p_.segments.size(); ++k) {
             const auto& g = p_.segments[k];
-            const double to = from + g.strain, half = from + 0.5 * g.strain;
+            // The span the segment ran over (so far; none for one not reached).
+            const bool reached = k <= protocol_.segment;
+            const double from = !reached ? std::nan("") : k == 0 ? 0.0 : protocol_.ends[k - 1];
+            const double to = !reached ? std::nan("") : k < protocol_.segment ? protocol_.ends[k] : sim_.strain();
+            const double half = 0.5 * (from + to);
             j << "    {\"control\": " << json_string(g.stress ? "stress" : "rate") << ", \"value\": " << json_number(g.value)
+              << ", " << json_string(g.time > 0.0 ? "time" : "strain") << ": " << json_number(g.time > 0.0 ? g.time : g.strain)
               << ", \"from_strain\": " << json_number(from) << ", \"to_strain\": " << json_number(to);
             for (const char* q : {"eta_r", "shear_stress", "rate"}) {
                 std::vector<double> series;
@@ -869,7 +925,6 @@ private:
                   << ", \"error\": " << json_number(m.error) << ", \"rows\": " << series.size() << "}";
             }
             j << "}" << (k + 1 < p_.segments.size() ? ",\n" : "\n");
-            from = to;
         }
         j << "  ]}";
         return j.str();
@@ -901,7 +956,7 @@ private:
     double cycle_start_ = 0.0;
     std::vector<std::vector<double>> cycles_;
     std::size_t cycles_pending_ = 0;
-    std::size_t segment_ = 0;  // the protocol's segment of the current state
+    ProtocolPosition protocol_;  // where the current state is in the protocol
     std::ofstream cycles_csv_;
     Progress progress_;
     // Stress control: steps at the held rate, all and in a row (a run of them stops the run).
@@ -953,10 +1008,6 @@ inline void check_schedule(const Params& p) {
         require_parameter(!p.scale_stiffness, "scale-stiffness", "given", "off with --protocol (the stiffness stays in F0/a)");
         require_parameter(p.oscillate == 0.0 && p.reverse_at.empty() && p.reverse_every == 0.0, "protocol", p.protocol,
                           "a file without --oscillate, --reverse-at or --reverse-every");
-        for (std::size_t k = 0; k < p.segments.size(); ++k) {
-            require_parameter(on_grid(p.segments[k].strain), "protocol segment " + std::to_string(k + 1) + " strain",
-                              p.segments[k].strain, "a multiple of --every (" + json_number(p.every) + ")");
-        }
     }
 }
 
@@ -966,7 +1017,9 @@ inline Params snapped_to_grid(Params p) {
     snap(p.reverse_every);
     snap(p.oscillate);
     for (double& g : p.reverse_at) snap(g);
-    for (auto& g : p.segments) snap(g.strain);
+    for (auto& g : p.segments) {  // a boundary on the grid to 1e-9 of --every is a row's
+        if (std::abs(g.strain / p.every - std::round(g.strain / p.every)) < 1e-9) snap(g.strain);
+    }
     if (p.cycles > 0 && p.oscillate > 0.0) p.strain = 4.0 * p.oscillate * p.cycles;
     return p;
 }
@@ -1014,9 +1067,8 @@ std::unique_ptr<Run> make_run_of(const Params& given) {
             config.box.restore_flow(std::abs(config.box.signed_strain()), 1);
         }
         // A protocol's flow at the start is that of the segment its clock is in.
-        const double clock = config.box.strain();
         const ShearFlow flow =
-            p.segments.empty() ? steady_flow : flow_of(p.segments[state_segment(p.segments, clock, 1e-12 * std::max(1.0, clock))]);
+            p.segments.empty() ? steady_flow : flow_of(p.segments[protocol_position(p.segments, start, config.box.strain()).segment]);
         const SimulationOptions options{.skin = p.skin, .flow = flow, .threads = p.threads};
         using Sim = decltype(Simulation(std::move(config), lub, contact, scheme, control, SelectedSolver(solver_options(p)),
                                         options, repulsion));

@@ -9,11 +9,13 @@
 
 namespace shear {
 
-/// One segment of a flow protocol (--protocol): a rate or a stress held for an accumulated strain.
+/// One segment of a flow protocol (--protocol): a rate or a stress held for an accumulated strain
+/// or for a time.
 struct ProtocolSegment {
     bool stress = false;  // the stress σ_xy (units F₀/a²) is imposed, else the rate (F₀/(6πη₀a²))
     double value = 0.0;
-    double strain = 0.0;  // its length in accumulated strain
+    double strain = 0.0;  // its length in accumulated strain, or
+    double time = 0.0;    // in time (units 6πη₀a²/F₀): one of the two is > 0
 };
 
 /// Everything a run needs; units as in docs/parameters.md (lengths a, time 1/γ̇, stiffness k₀;
@@ -59,7 +61,7 @@ struct Params {
     // scale; instead of --rate or --stress).
     std::string protocol;
     std::vector<ProtocolSegment> segments;
-    bool to_protocol_end = false;  // --strain not given: run to the protocol's end
+    bool to_protocol_end = false;  // --strain not given: run to the protocol's end (segments of strain only)
     double steady_from = -1.0;  // < 0: strain/2
     double sample = -1.0;       // strain between samples of the averages; < 0: every/10, 0: each step
     int threads = 1;

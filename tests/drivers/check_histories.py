@@ -262,14 +262,60 @@ def protocol_restart(shear, work, protocol, whole):
           "the uninterrupted run's rows and summary")
 
 
+def protocol_times(shear, work, whole):
+    """Segments of time: under rate control a time is a strain (rate x time), so rate 0.1 for time
+    1 and rate 1 for time 0.1 write the rows of the segments of strain 0.1 (to 1e-9); a stress
+    held for a time ends at that time, between rows, and a run stopped in that segment resumes
+    exactly (the checkpoint holds when it began); a boundary between rows has no row."""
+    timed = write(os.path.join(work, "timed.toml"), PROTOCOL.replace("rate = 0.1\nstrain = 0.1", "rate = 0.1\ntime = 1")
+                  .replace("rate = 1\nstrain = 0.1", "rate = 1\ntime = 0.1"))
+    out = os.path.join(work, "timed")
+    run(shear, PROTOCOL_SCENE + ["--protocol", timed, "--strain", "0.3", "--out", out])
+    a, b = table(os.path.join(out, "rheology.csv")), table(os.path.join(whole, "rheology.csv"))
+    if len(a) != len(b) or any(abs(x[k] - y[k]) > 1e-9 * max(1.0, abs(y[k])) for x, y in zip(a, b) for k in y):
+        fail("protocol: segments of time at rates 0.1 and 1 do not write the rows of the segments of strain 0.1")
+    creep = write(os.path.join(work, "creep.toml"), "[[segment]]\nstress = 2\ntime = 0.037\n[[segment]]\nrate = 1\nstrain = 1\n")
+    whole_creep, part = os.path.join(work, "creep"), os.path.join(work, "creep_part")
+    run(shear, PROTOCOL_SCENE + ["--protocol", creep, "--strain", "0.1", "--out", whole_creep])
+    rows = table(os.path.join(whole_creep, "rheology.csv"))
+    last = max(k for k, r in enumerate(rows) if r["segment"] == 0)
+    if not (rows[last]["time"] < 0.037 < rows[last + 1]["time"]) or rows[last + 1]["segment"] != 1:
+        fail(f"protocol: a stress held for time 0.037 ended between rows at times {rows[last]['time']}, {rows[last + 1]['time']}")
+    summary = json.load(open(os.path.join(whole_creep, "summary.json")))["protocol"]["segments"]
+    if not rows[last]["strain"] < summary[0]["to_strain"] < rows[last + 1]["strain"]:
+        fail(f"protocol: the first segment's span in the summary: {summary[0]}")
+    run(shear, PROTOCOL_SCENE + ["--protocol", creep, "--strain", "0.025", "--out", part])
+    run(shear, PROTOCOL_SCENE + ["--protocol", creep, "--checkpoint", os.path.join(part, "checkpoint.lubdyn"), "--append",
+                                 "--strain", "0.075", "--out", part])
+    if text(os.path.join(part, "rheology.csv")) != text(os.path.join(whole_creep, "rheology.csv")):
+        fail("protocol: a run stopped in a segment of time does not continue the uninterrupted run's rows")
+    # A boundary of strain between rows (0.03 with rows every 0.025) is a step's end, without a row.
+    between = write(os.path.join(work, "between.toml"), "[[segment]]\nrate = 0.1\nstrain = 0.03\n[[segment]]\nrate = 1\nstrain = 1\n")
+    run(shear, PROTOCOL_SCENE + ["--protocol", between, "--strain", "0.05", "--out", os.path.join(work, "between")])
+    rows = table(os.path.join(work, "between", "rheology.csv"))
+    span = json.load(open(os.path.join(work, "between", "summary.json")))["protocol"]["segments"][0]["to_strain"]
+    if [r["segment"] for r in rows] != [0, 0, 1] or abs(span - 0.03) > 1e-12:
+        fail(f"protocol: a boundary between rows: segments {[r['segment'] for r in rows]}, the first ends at {span}")
+    # A checkpoint without the protocol's record, past a segment of time, is refused.
+    steady = os.path.join(work, "steady_rate")
+    run(shear, PROTOCOL_SCENE + ["--rate", "1", "--strain", "0.05", "--out", steady])
+    r = run(shear, PROTOCOL_SCENE + ["--protocol", creep, "--checkpoint", os.path.join(steady, "checkpoint.lubdyn"), "--force",
+                                     "--strain", "0.05", "--out", os.path.join(work, "refused_time")], ok=False)
+    if r.returncode == 0 or "segments of time" not in r.stderr:
+        fail(f"protocol: a start past a segment of time without its record: {r.returncode} {r.stderr}")
+    print("check_histories: protocol: segments of time: as strains under rate control, a stress held for a time ends there "
+          "between rows, a restart inside one continues byte for byte")
+
+
 def protocol_errors(shear, work, protocol):
     out = ["--out", os.path.join(work, "refused")]
     plain = ["--n", "40", "--phi", "0.5", "--quiet", "--every", "0.025"]
     bad = {
-        "off_grid": ("[[segment]]\nrate = 1\nstrain = 0.03\n", "protocol segment 1 strain"),
         "unknown": ("[[segment]]\nrate = 1\nstrain = 0.1\nsped = 2\n", "unknown key 'sped'"),
         "both": ("[[segment]]\nrate = 1\nstress = 1\nstrain = 0.1\n", "give rate or stress"),
-        "no_strain": ("[[segment]]\nrate = 1\n", "no strain"),
+        "strain_and_time": ("[[segment]]\nrate = 1\nstrain = 0.1\ntime = 1\n", "give strain"),
+        "time_without_strain": ("[[segment]]\nrate = 1\ntime = 1\n", "needs --strain"),
+        "no_strain": ("[[segment]]\nrate = 1\n", "give strain"),
         "negative": ("[[segment]]\nrate = -1\nstrain = 0.1\n", "rate must be a finite number > 0"),
         "empty": ("title = 1\n", "unknown key 'title'"),
     }
@@ -300,6 +346,7 @@ def main():
             fail(f"lissajous: {r.returncode} {r.stdout} {r.stderr}")
     protocol, whole = composition(shear, work)
     protocol_restart(shear, work, protocol, whole)
+    protocol_times(shear, work, whole)
     protocol_errors(shear, work, protocol)
 
 
