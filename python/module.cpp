@@ -215,7 +215,6 @@ public:
         return d;
     }
 
-
 private:
     // Marks the run as stepping, so that another thread's reads are refused instead of racing.
     struct Busy {

@@ -569,7 +569,8 @@ public:
         std::vector<lubdyn::io::SeriesRecord> more;
         if (cycle_) {  // the cycle in progress: its start, its amplitude, then its samples
             std::vector<double> c = {cycle_start_, oscillation_->amplitude};
-            for (double v : cycle_->state()) c.push_back(v);
+            const std::vector<double> samples = cycle_->state();
+            c.insert(c.end(), samples.begin(), samples.end());
             more.push_back({"cycle", std::move(c)});
         }
         if (!p_.segments.empty()) more.push_back({"protocol", protocol_.state()});
@@ -607,9 +608,8 @@ private:
             const double period = 4.0 * p_.oscillate;
             target_ = period * (std::ceil((start - rounding) / period) + p_.cycles);
         }
-        if (p_.to_protocol_end) {  // --strain not given: to the protocol's end
-            target_ = 0.0;
-            for (const auto& g : p_.segments) target_ += g.strain;
+        if (p_.to_protocol_end) {  // --strain not given: the protocol's total from strain 0
+            target_ = p_.strain;
             lubdyn::require_parameter(target_ > start + rounding, "protocol", p_.protocol,
                                       "a protocol that ends after the start's strain " + json_number(start) +
                                           " (it ends at " + json_number(target_) + "; give --strain to run on in its last segment)");
@@ -637,11 +637,7 @@ private:
                                           "): forward over [0, g0] and [3 g0, 4 g0] of each cycle 4 g0 from strain 0");
         }
 
-        std::string header;
-        for (const auto& c : row_names()) {
-            if (!header.empty()) header += ',';
-            header += c;
-        }
+        const std::string header = csv_header(row_names());
         // The file starts as its header and, for --append, the rows before this start; it is
         // replaced whole, so that an interrupted rewrite loses nothing.
         std::size_t rows_kept = 0;
@@ -1020,8 +1016,7 @@ inline Params snapped_to_grid(Params p) {
     for (auto& g : p.segments) {  // a boundary on the grid to 1e-9 of --every is a row's
         if (std::abs(g.strain / p.every - std::round(g.strain / p.every)) < 1e-9) snap(g.strain);
     }
-    if (p.cycles > 0 && p.oscillate > 0.0) p.strain = 4.0 * p.oscillate * p.cycles;
-    return p;
+    return p;  // --cycles' target follows from the snapped amplitude where the run starts
 }
 
 template <int D, class Model>

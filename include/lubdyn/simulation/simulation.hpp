@@ -72,9 +72,7 @@ public:
                S solver = S{}, SimulationOptions options = {}, P pair_force = {})
         : system_(lubrication, contact, std::move(solver), options, pair_force), scheme_(validated(scheme)),
           control_(validated(control)), state_(system_.prepare(std::move(config))) {
-        // The stress-control split takes the strain's stresslets of the forward flow.
-        require_parameter(!(options.flow.stress_controlled() && state_.config.box.direction() < 0), "direction",
-                          state_.config.box.direction(), "1 under stress control (a reversed flow is rate-controlled)");
+        require_forward_under_stress(options.flow);
         // Under stress control the first step is planned at rate 1; the next follow the rate.
         solve(Scheme::first_tau(control_), options.flow.stress_controlled() ? 1.0 : options.flow.imposed_rate());
     }
@@ -279,8 +277,7 @@ public:
     /// or stress this way; a reversed flow cannot go under stress control.
     /// \throws InvalidParameter for stress control of a reversed flow.
     void set_flow(const ShearFlow& flow) {
-        require_parameter(!(flow.stress_controlled() && state_.config.box.direction() < 0), "direction",
-                          state_.config.box.direction(), "1 under stress control (a reversed flow is rate-controlled)");
+        require_forward_under_stress(flow);
         const double planned = flow.stress_controlled() ? solution_.rate : flow.imposed_rate();
         system_.set_flow(flow);
         solve(solution_.tau_time * planned, planned);
@@ -337,6 +334,12 @@ private:
         v_hydro_ = m.v_hydro.size() > 0 ? m.v_hydro : system_.velocity_hydro(state_, m);
         v_contact_ = m.v - v_hydro_;
         split_ = true;
+    }
+
+    // The stress-control split takes the strain's stresslets of the forward flow.
+    void require_forward_under_stress(const ShearFlow& flow) const {
+        require_parameter(!(flow.stress_controlled() && state_.config.box.direction() < 0), "direction",
+                          state_.config.box.direction(), "1 under stress control (a reversed flow is rate-controlled)");
     }
 
     // Solves the committed state again (after a restart or a rebuild), with implicit step tau
