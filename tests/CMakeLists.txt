@@ -119,6 +119,13 @@ if(TARGET lubdyn-shear)
                    ${PROJECT_BINARY_DIR}/examples/precision/lubdyn-step-error ${CMAKE_CURRENT_BINARY_DIR}/step_error)
 endif()
 
+if(TARGET lubdyn-shear)
+  add_test(NAME contact_step_existence
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/check_contact_step.py $<TARGET_FILE:lubdyn-shear>
+                   $<TARGET_FILE:lubdyn-contact-step-dump> ${PROJECT_BINARY_DIR}/examples/precision/lubdyn-contact-step-existence
+                   ${CMAKE_CURRENT_BINARY_DIR}/contact_step)
+endif()
+
 if(TARGET lubdyn-sweep)
   get_property(sweep_mpiexec GLOBAL PROPERTY LUBDYN_SWEEP_MPIEXEC)
   add_test(NAME sweep
