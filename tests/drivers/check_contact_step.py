@@ -4,9 +4,11 @@
     check_contact_step.py SHEAR DUMP EXISTENCE WORK
 
 On a short run (N = 40, phi = 0.55, mu = 1): the dumped mobility is symmetric positive definite,
-and a common translation moves no contact point relative to another. The
-step's equations, on one contact with a diagonal Delassus operator, give the backward-Euler
-springs' closed form (pressed or open; sticking below the bound, on it above), the same at
+and a common translation moves no contact point relative to another; on three spheres, a rigid
+rotation and the imposed flow move the contact points as E∞·r + gap (ω × n) says. The
+generalized Jacobian matches central differences away from edges. The step's equations, on one contact with a diagonal Delassus operator, give the backward-Euler
+springs' closed form (pressed or open; sticking below the bound, with or without a stretch, on
+it above), the same at
 k_n = 1e5 and 1e9. On the dumped state, frictionless steps exist up to --dt-max at every k_n
 (their step minimizes a convex potential), as do steps at mu = 1, k_n = 1e9, with the bound of the
 start's normal forces (also convex), and a rigid step at mu = 0.3 meets the conditions of a
@@ -52,6 +54,56 @@ def one_contact(m, kn, mu, overlap, stretch, W, g=(2e-3, 5e-3, 5e-3), dt=1e-3):
     return x
 
 
+def kinematics(m):
+    """J and the flow's contact velocities against rigid motions, on three spheres in free space."""
+    x = np.array([[0.0, 0.0, 0.0], [2.3, 0.4, -0.2], [2.9, 2.7, 0.5]])
+    a = np.array([1.0, 1.4, 1.0])
+    pairs = np.array([[i, j, *(x[j] - x[i]), a[i], a[j], 0, 0, 0] for i, j in ((0, 1), (1, 2), (0, 2))])
+    zero = np.zeros((18, 18))
+    flow = m.contact_frames(zero, np.zeros(18), pairs)[1].reshape(-1, 3)
+    omega = np.array([0.3, -0.7, 0.4])
+    rotation = np.concatenate([np.concatenate([np.cross(omega, xi), omega]) for xi in x])
+    rotated = m.contact_frames(zero, rotation, pairs)[1].reshape(-1, 3) - flow
+    E = np.array([[0.0, 0.5, 0.0], [0.5, 0.0, 0.0], [0.0, 0.0, 0.0]])  # E∞ and Ω∞ of u∞ = y e_x
+    omega_flow = np.array([0.0, 0.0, -0.5])
+    for c, (i, j) in enumerate(((0, 1), (1, 2), (0, 2))):
+        r = x[j] - x[i]
+        n = r / np.linalg.norm(r)
+        gap = np.linalg.norm(r) - a[i] - a[j]
+        # A rigid rotation moves j's contact point relative to i's by gap ω × n; the flow by
+        # E∞·r + gap Ω∞ × n. Compare in the frame's invariants: the normal part and the length.
+        for got, want, what in ((rotated[c], gap * np.cross(omega, n), "a rigid rotation"),
+                                (flow[c], E @ r + gap * np.cross(omega_flow, n), "the imposed flow")):
+            if abs(got[0] - want @ n) > 1e-12 or abs(np.linalg.norm(got) - np.linalg.norm(want)) > 1e-12:
+                fail(f"pair {i}-{j}: {what} moves the contact point by {got} (frame), expected {want} (lab)")
+
+
+def jacobian_by_differences(m):
+    """The generalized Jacobian against central differences, on a random problem away from edges."""
+    rng = np.random.default_rng(3)
+    nc = 5
+    B = rng.normal(size=(3 * nc, 3 * nc))
+    G = 1e-3 * (B @ B.T / (3 * nc) + np.eye(3 * nc))
+    W = rng.normal(scale=0.3, size=3 * nc)
+    step = m.ContactStep(G, W, np.full(nc, 1.2), rng.uniform(-1e-3, 3e-3, nc), rng.normal(scale=1e-3, size=(nc, 2)),
+                         1e6, 1.0, 1e-3)
+    checked = 0
+    for _ in range(40):
+        x = rng.normal(scale=200.0, size=3 * nc)
+        x[0::3] = np.abs(x[0::3])
+        _, _, _, _, _, nm, tm = step.pieces(x)
+        if np.abs(nm).min() < 1.0 or np.abs(tm).min() < 1.0:
+            continue  # too near an edge for differences
+        _, J = step.residual(x, True)
+        h = 1e-5
+        D = np.column_stack([(step.residual(x + h * e)[0] - step.residual(x - h * e)[0]) / (2 * h) for e in np.eye(3 * nc)])
+        if np.abs(D - J).max() > 1e-6 * max(1.0, np.abs(J).max()):
+            fail(f"the Jacobian differs from central differences by {np.abs(D - J).max():.2e}")
+        checked += 1
+    if checked < 10:
+        fail(f"only {checked} random points away from edges")
+
+
 def main():
     shear, dump, existence, work = sys.argv[1:5]
     shutil.rmtree(work, ignore_errors=True)
@@ -78,8 +130,11 @@ def main():
     if np.abs(J_translation - flow_only).max() > 1e-12:
         fail("a common translation moves contact points relative to each other")
 
+    kinematics(m)
+    jacobian_by_differences(m)
     for kn in (1e5, 1e9):
         one_contact(m, kn, 1.0, 1e-4 * 1e5 / kn, [0.0, 0.0], [-0.2, 0.0, 0.0])        # pressed, no slide
+        one_contact(m, kn, 1.0, 1e-4 * 1e5 / kn, [2e-5 * 1e5 / kn, -1e-5 * 1e5 / kn], [-0.2, 0.01, 0.0])  # stretched, sticks
         one_contact(m, kn, 1.0, -1e-3, [0.0, 0.0], [0.5, 0.1, 0.0])                 # opening: no force
         one_contact(m, kn, 1.0, 1e-4 * 1e5 / kn, [0.0, 0.0], [-0.2, 0.05, 0.0])     # sticks
         one_contact(m, kn, 0.1, 1e-4 * 1e5 / kn, [0.0, 0.0], [-0.2, 3.0, -1.0])     # slides on the bound
