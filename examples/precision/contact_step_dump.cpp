@@ -19,6 +19,8 @@
 #include <exception>
 #include <fstream>
 #include <map>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 using namespace lubdyn;
@@ -70,7 +72,7 @@ int main(int argc, char** argv) {
                          sim.radii()[p.i], sim.radii()[p.j], xi.x(), xi.y(), xi.z());
             ++written;
         }
-        std::fclose(pairs);
+        if (std::fclose(pairs) != 0) throw std::runtime_error("cannot write " + prefix + ".pairs");
         std::printf("%ld dofs, %zu pairs within %g a, %zu contacts\n", static_cast<long>(vh.size()), written, max_gap,
                     start.contacts.size());
     } catch (const std::exception& e) {
